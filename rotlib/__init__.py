@@ -12,6 +12,7 @@ when used, ``rotlib.plot`` matplotlib and ``rotlib.exercises`` are imported on f
 """
 
 import importlib
+from types import ModuleType
 
 from .axis_angle import (
     AXIS_AT_ZERO_ANGLE,
@@ -79,7 +80,7 @@ __all__ = [
 _LAZY_SUBMODULES = ("plot", "exercises", "grade")
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> ModuleType:
     """Import the optional submodules (plot, exercises, grade) on first access only."""
     if name in _LAZY_SUBMODULES:
         return importlib.import_module(f".{name}", __name__)

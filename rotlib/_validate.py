@@ -5,9 +5,15 @@ NaN/inf, a zero quaternion or axis, a matrix that is not a rotation) with a mess
 function, the argument, what was given and what was expected.
 """
 
+from __future__ import annotations
+
 import math
+from typing import Any, Callable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
 
 #: Matrices passed to the matrix -> X conversions must be rotations within this tolerance:
 #: columns c0, c1, c2 with | |c0|^2 - 1 |, | |c1|^2 - 1 |, |c0 . c1| and |c0 x c1 - c2| all <= tol.
@@ -16,31 +22,31 @@ ROTATION_TOL = 1e-6
 _TINY = np.finfo(float).tiny
 
 
-def _shape_text(tail):
+def _shape_text(tail: tuple[int, ...]) -> str:
     return "(" + ", ".join(["..."] + [str(n) for n in tail]) + ")" if tail else "(...) (a scalar or any array)"
 
 
-def _short(value, limit=60):
+def _short(value: object, limit: int = 60) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def _describe(value):
+def _describe(value: object) -> str:
     return "None" if value is None else f"the string {_short(value)}"
 
 
-def _all_finite(arr):
+def _all_finite(arr: NDArray[Any]) -> bool:
     with np.errstate(all="ignore"):
         total = np.add.reduce(arr, axis=None)
     # A finite sum proves every entry finite; an overflowing sum falls back to the exact check.
     return bool(np.isfinite(total)) or bool(np.isfinite(arr).all())
 
 
-def _first_bad_index(mask):
+def _first_bad_index(mask: NDArray[np.bool_]) -> tuple[int, ...]:
     return tuple(int(i) for i in np.argwhere(mask)[0])
 
 
-def real_array(value, fn, name, tail=(), what=""):
+def real_array(value: ArrayLike, fn: str, name: str, tail: tuple[int, ...] = (), what: str = "") -> FloatArray:
     """``value`` as a float64 array whose trailing dimensions are ``tail``, all entries finite."""
     expected = f"an array of real numbers with shape {_shape_text(tail)}{what}"
     if value is None or isinstance(value, (str, bytes)):
@@ -70,13 +76,13 @@ def real_array(value, fn, name, tail=(), what=""):
     return arr
 
 
-def _raise_not_finite(arr, fn, name):
+def _raise_not_finite(arr: NDArray[Any], fn: str, name: str) -> None:
     index = _first_bad_index(~np.isfinite(arr)) if arr.ndim else ()
     where = f" at index {index} of an array of shape {arr.shape}" if arr.ndim else ""
     raise ValueError(f"{fn}: {name} must be finite (no NaN or inf); got {arr[index]}{where}")
 
 
-def complex_array(value, fn, name):
+def complex_array(value: ArrayLike, fn: str, name: str) -> NDArray[np.complex128]:
     """``value`` as a complex128 array (real input allowed), all entries finite."""
     expected = "an array of complex (or real) numbers"
     if value is None or isinstance(value, (str, bytes)):
@@ -93,7 +99,7 @@ def complex_array(value, fn, name):
     return arr
 
 
-def batch_shape(fn, *named):
+def batch_shape(fn: str, *named: tuple[str, NDArray[Any], int]) -> tuple[int, ...]:
     """Broadcast batch shape of ``(name, array, n_core_dims)`` triples, or a ValueError naming them."""
     shapes = [arr.shape[: arr.ndim - core] for _, arr, core in named]
     try:
@@ -106,23 +112,23 @@ def batch_shape(fn, *named):
         ) from None
 
 
-def vector(value, fn, name="v"):
+def vector(value: ArrayLike, fn: str, name: str = "v") -> FloatArray:
     return real_array(value, fn, name, (3,), " (3-vectors)")
 
 
-def angle(value, fn, name="angle"):
+def angle(value: ArrayLike, fn: str, name: str = "angle") -> FloatArray:
     return real_array(value, fn, name, (), " in radians")
 
 
-def quaternion(value, fn, name="q"):
+def quaternion(value: ArrayLike, fn: str, name: str = "q") -> FloatArray:
     return real_array(value, fn, name, (4,), ", scalar-first quaternions [w, x, y, z]")
 
 
-def _at(index, ndim):
+def _at(index: tuple[int, ...], ndim: int) -> str:
     return f" at batch index {index}" if ndim else ""
 
 
-def check_nonzero(sq_norm, fn, name, what):
+def check_nonzero(sq_norm: FloatArray, fn: str, name: str, what: str) -> None:
     """Raise if any squared norm is zero (or under/overflows, so that dividing by it is meaningless)."""
     bad = ~((sq_norm > _TINY) & (sq_norm < np.inf))
     if bad.any():
@@ -133,7 +139,7 @@ def check_nonzero(sq_norm, fn, name, what):
         )
 
 
-def nonzero_quaternion(value, fn, name="q"):
+def nonzero_quaternion(value: ArrayLike, fn: str, name: str = "q") -> tuple[FloatArray, FloatArray]:
     """(q, |q|^2) for a finite, non-zero quaternion array."""
     q = quaternion(value, fn, name)
     sq_norm = sq_norms(q)
@@ -141,7 +147,7 @@ def nonzero_quaternion(value, fn, name="q"):
     return q, sq_norm
 
 
-def nonzero_axis(value, fn, name="axis"):
+def nonzero_axis(value: ArrayLike, fn: str, name: str = "axis") -> tuple[FloatArray, FloatArray]:
     """(axis, |axis|^2) for a finite, non-zero (not necessarily unit) axis array."""
     axis = vector(value, fn, name)
     sq_norm = sq_norms(axis)
@@ -149,7 +155,7 @@ def nonzero_axis(value, fn, name="axis"):
     return axis, sq_norm
 
 
-def unit_axis(value, fn, name="axis"):
+def unit_axis(value: ArrayLike, fn: str, name: str = "axis") -> FloatArray:
     """The axis array divided by its length (zero axis -> ValueError)."""
     axis, sq_norm = nonzero_axis(value, fn, name)
     return axis / np.sqrt(sq_norm)[..., None]
@@ -159,7 +165,8 @@ def unit_axis(value, fn, name="axis"):
 BLOCK_ROWS = 8192
 
 
-def blockwise(kernel, inputs, out_tails):
+def blockwise(kernel: Callable[..., None], inputs: Sequence[tuple[NDArray[Any], int]],
+              out_tails: Sequence[tuple[int, ...]]) -> tuple[FloatArray, ...]:
     """Run ``kernel(*input_blocks, *output_blocks)`` over blocks of BLOCK_ROWS batch entries.
 
     ``inputs``: a sequence of (array, number of core dimensions); their batch shapes must broadcast
@@ -189,16 +196,16 @@ def blockwise(kernel, inputs, out_tails):
     return tuple(out.reshape(batch + tuple(tail)) for out, tail in zip(outs, out_tails))
 
 
-def _sq_norm_kernel(arr, out):
+def _sq_norm_kernel(arr: FloatArray, out: FloatArray) -> None:
     np.einsum("ij,ij->i", arr, arr, out=out)
 
 
-def sq_norms(arr):
+def sq_norms(arr: FloatArray) -> FloatArray:
     """|a|^2 over the last axis, blockwise."""
     return blockwise(_sq_norm_kernel, [(arr, 1)], [()])[0]
 
 
-def _defect_kernel(R, out):
+def _defect_kernel(R: FloatArray, out: FloatArray) -> None:
     c0x, c0y, c0z = R[:, 0, 0], R[:, 1, 0], R[:, 2, 0]
     c1x, c1y, c1z = R[:, 0, 1], R[:, 1, 1], R[:, 2, 1]
     np.abs(c0x * c0x + c0y * c0y + c0z * c0z - 1.0, out=out)
@@ -209,7 +216,7 @@ def _defect_kernel(R, out):
     np.maximum(out, np.abs(c0x * c1y - c0y * c1x - R[:, 2, 2]), out=out)
 
 
-def rotation_defect(R):
+def rotation_defect(R: FloatArray) -> FloatArray:
     """max(| |c0|^2-1 |, | |c1|^2-1 |, |c0.c1|, |c0 x c1 - c2|) over the columns c0, c1, c2 of R.
 
     Zero exactly for rotations; about 2 for a reflection (det -1), since then c2 = -(c0 x c1).
@@ -217,11 +224,11 @@ def rotation_defect(R):
     return blockwise(_defect_kernel, [(R, 2)], [()])[0]
 
 
-def matrix3(value, fn, name="R"):
+def matrix3(value: ArrayLike, fn: str, name: str = "R") -> FloatArray:
     return real_array(value, fn, name, (3, 3), " (3x3 matrices)")
 
 
-def rotation_matrix(value, fn, name="R", tol=ROTATION_TOL):
+def rotation_matrix(value: ArrayLike, fn: str, name: str = "R", tol: float = ROTATION_TOL) -> FloatArray:
     """``value`` as a float array of rotation matrices; reflections and non-orthogonal input raise."""
     R = matrix3(value, fn, name)
     defect = rotation_defect(R)

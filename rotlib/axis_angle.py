@@ -5,7 +5,10 @@ Conversions *to* axis-angle return a unit axis and an angle in [0, pi]; at angle
 undetermined and rotlib returns [1, 0, 0].
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .quaternion import _canonical_sign, _quat_of_rotation, _rotation_from_components
@@ -14,7 +17,7 @@ from .quaternion import _canonical_sign, _quat_of_rotation, _rotation_from_compo
 AXIS_AT_ZERO_ANGLE = np.array([1.0, 0.0, 0.0])
 
 
-def _half_angle_sin_cos(angle):
+def _half_angle_sin_cos(angle: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(sin(angle / 2), cos(angle / 2)) from t = tan(angle / 4).
 
     sin(2u) = 2t / (1 + t^2) and cos(2u) = (1 - t)(1 + t) / (1 + t^2) with u = angle / 4 are exact
@@ -26,20 +29,20 @@ def _half_angle_sin_cos(angle):
     return 2.0 * t * inv, (1.0 - t) * (1.0 + t) * inv
 
 
-def _rodrigues_coefficients(angle):
+def _rodrigues_coefficients(angle: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(sin(angle), 1 - cos(angle)), the latter as 2 sin^2(angle / 2): no cancellation near 0."""
     sin_half, cos_half = _half_angle_sin_cos(angle)
     return 2.0 * sin_half * cos_half, 2.0 * sin_half * sin_half
 
 
-def _axis_and_angle(axis, angle, fn):
+def _axis_and_angle(axis: ArrayLike, angle: ArrayLike, fn: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     axis = _validate.unit_axis(axis, fn)
     angle = _validate.angle(angle, fn)
     _validate.batch_shape(fn, ("axis", axis, 1), ("angle", angle, 0))
     return axis, angle
 
 
-def axis_angle_to_quat(axis, angle):
+def axis_angle_to_quat(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
     """Unit quaternion of the rotation by ``angle`` about ``axis``.
 
     Formula: q = [cos(angle / 2), sin(angle / 2) n] with n = axis / |axis|.
@@ -64,7 +67,7 @@ def axis_angle_to_quat(axis, angle):
     return np.concatenate([w, vector], axis=-1)
 
 
-def quat_to_axis_angle(q):
+def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(axis, angle) of the rotation of the quaternion q; angle in [0, pi], unit axis.
 
     Formula: after normalizing and flipping to w >= 0, angle = 2 atan2(|q_vec|, w) (accurate at 0
@@ -97,7 +100,7 @@ def quat_to_axis_angle(q):
     return axis, angle
 
 
-def axis_angle_to_matrix(axis, angle):
+def axis_angle_to_matrix(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix of the rotation by ``angle`` about ``axis`` (Rodrigues' formula).
 
     Formula: R = I + sin(t) [n]x + (1 - cos t) [n]x^2 = cos(t) I + sin(t) [n]x + (1 - cos t) n n^T.
@@ -126,7 +129,7 @@ def axis_angle_to_matrix(axis, angle):
     return R
 
 
-def _axis_angle_to_matrix_kernel(axis, angle, R, sq_norm):
+def _axis_angle_to_matrix_kernel(axis: NDArray[np.float64], angle: NDArray[np.float64], R: NDArray[np.float64], sq_norm: NDArray[np.float64]) -> None:
     x, y, z = axis[:, 0], axis[:, 1], axis[:, 2]
     np.add(x * x + y * y, z * z, out=sq_norm)
     sin_half, cos_half = _half_angle_sin_cos(angle)
@@ -135,7 +138,7 @@ def _axis_angle_to_matrix_kernel(axis, angle, R, sq_norm):
     _rotation_from_components(cos_half, scale * x, scale * y, scale * z, R, np.empty(len(angle)))
 
 
-def matrix_to_axis_angle(R):
+def matrix_to_axis_angle(R: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(axis, angle) of the rotation matrix R; angle in [0, pi], unit axis, [1, 0, 0] at angle 0.
 
     Method: matrix_to_quat (Shepperd/Markley branch selection, robust at and near pi), then
@@ -156,7 +159,7 @@ def matrix_to_axis_angle(R):
     return quat_to_axis_angle(_quat_of_rotation(_validate.rotation_matrix(R, "matrix_to_axis_angle")))
 
 
-def rodrigues(v, axis, angle):
+def rodrigues(v: ArrayLike, axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
     """Rotate the vectors v by ``angle`` about ``axis`` (Rodrigues' rotation formula).
 
     Formula: v' = cos(t) v + sin(t) (n x v) + (1 - cos t) (n . v) n, with n = axis / |axis|.
@@ -178,4 +181,5 @@ def rodrigues(v, axis, angle):
     _validate.batch_shape("rodrigues", ("v", v, 1), ("axis", axis, 1), ("angle", angle, 0))
     s, c1 = _rodrigues_coefficients(angle[..., None])
     along = np.sum(axis * v, axis=-1, keepdims=True)
-    return v - c1 * v + s * np.cross(axis, v) + c1 * along * axis
+    rotated: NDArray[np.float64] = v - c1 * v + s * np.cross(axis, v) + c1 * along * axis
+    return rotated

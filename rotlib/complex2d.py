@@ -1,11 +1,14 @@
 """The 2D warm-up: unit complex numbers as rotations of the plane."""
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
 
-def complex_rotate(z, theta):
+def complex_rotate(z: ArrayLike, theta: ArrayLike) -> NDArray[np.complex128]:
     """Rotate the points z of the complex plane by ``theta`` radians counter-clockwise.
 
     Formula: z' = e^{i theta} z = (cos theta + i sin theta)(x + i y)

@@ -4,12 +4,15 @@ Conventions: right-handed frames, radians, active rotations (``R @ v`` rotates `
 counter-clockwise about the axis when the axis points at the viewer).
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
 
-def _axis_rotation(axis, theta, fn):
+def _axis_rotation(axis: int, theta: ArrayLike, fn: str) -> NDArray[np.float64]:
     theta = _validate.angle(theta, fn, "theta")
     c, s = np.cos(theta), np.sin(theta)
     j, k = (axis + 1) % 3, (axis + 2) % 3
@@ -22,7 +25,7 @@ def _axis_rotation(axis, theta, fn):
     return R
 
 
-def rot_x(theta):
+def rot_x(theta: ArrayLike) -> NDArray[np.float64]:
     """Rotation by ``theta`` radians about the x axis.
 
     Formula: Rx(t) = [[1, 0, 0], [0, cos t, -sin t], [0, sin t, cos t]].
@@ -46,7 +49,7 @@ def rot_x(theta):
     return _axis_rotation(0, theta, "rot_x")
 
 
-def rot_y(theta):
+def rot_y(theta: ArrayLike) -> NDArray[np.float64]:
     """Rotation by ``theta`` radians about the y axis.
 
     Formula: Ry(t) = [[cos t, 0, sin t], [0, 1, 0], [-sin t, 0, cos t]].
@@ -68,7 +71,7 @@ def rot_y(theta):
     return _axis_rotation(1, theta, "rot_y")
 
 
-def rot_z(theta):
+def rot_z(theta: ArrayLike) -> NDArray[np.float64]:
     """Rotation by ``theta`` radians about the z axis.
 
     Formula: Rz(t) = [[cos t, -sin t, 0], [sin t, cos t, 0], [0, 0, 1]].
@@ -92,7 +95,7 @@ def rot_z(theta):
     return _axis_rotation(2, theta, "rot_z")
 
 
-def skew(v):
+def skew(v: ArrayLike) -> NDArray[np.float64]:
     """The cross-product matrix [v]x with ``skew(v) @ u == np.cross(v, u)``.
 
     Formula: [v]x = [[0, -v3, v2], [v3, 0, -v1], [-v2, v1, 0]].

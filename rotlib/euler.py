@@ -10,9 +10,12 @@ by relabelling the axes with a permutation matrix P (R = P M P^T). A cyclic rela
 rotation; an odd one is a reflection and flips the sign of all three angles.
 """
 
+from __future__ import annotations
+
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
@@ -24,7 +27,7 @@ class GimbalLockWarning(UserWarning):
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
 
-def _parse_seq(seq, fn):
+def _parse_seq(seq: str, fn: str) -> tuple[tuple[int, int, int], float, bool, bool]:
     """(permutation p, parity sign s, proper?, extrinsic?) of an Euler sequence string."""
     expected = (
         "three axis letters, all uppercase (intrinsic) like 'ZYX' or all lowercase (extrinsic) "
@@ -49,12 +52,12 @@ def _parse_seq(seq, fn):
     return (first, second, third), sign, proper, extrinsic
 
 
-def _intrinsic_angles(angles, extrinsic):
+def _intrinsic_angles(angles: NDArray[np.float64], extrinsic: bool) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     a, b, c = angles[..., 0], angles[..., 1], angles[..., 2]
     return (c, b, a) if extrinsic else (a, b, c)
 
 
-def euler_to_matrix(angles, seq):
+def euler_to_matrix(angles: ArrayLike, seq: str) -> NDArray[np.float64]:
     """Rotation matrix of Euler angles ``angles`` = (a, b, c) for the axis sequence ``seq``.
 
     Formula: intrinsic "ABC": R = R_A(a) R_B(b) R_C(c); extrinsic "abc": R = R_C(c) R_B(b) R_A(a).
@@ -85,7 +88,7 @@ def euler_to_matrix(angles, seq):
     perm, sign, proper, extrinsic = _parse_seq(seq, "euler_to_matrix")
     angles = _validate.real_array(angles, "euler_to_matrix", "angles", (3,), " of Euler angles in radians")
 
-    def kernel(angles, R):
+    def kernel(angles: NDArray[np.float64], R: NDArray[np.float64]) -> None:
         a, b, c = _intrinsic_angles(angles, extrinsic)
         sa, ca = sign * np.sin(a), np.cos(a)
         sb, cb = sign * np.sin(b), np.cos(b)
@@ -111,13 +114,13 @@ def euler_to_matrix(angles, seq):
     return _validate.blockwise(kernel, [(angles, 1)], [(3, 3)])[0]
 
 
-def _wrap(angle):
+def _wrap(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     """Map an angle in (-3 pi, 3 pi] to (-pi, pi]."""
     angle = np.where(angle > np.pi, angle - 2.0 * np.pi, angle)
     return np.where(angle <= -np.pi, angle + 2.0 * np.pi, angle)
 
 
-def matrix_to_euler(R, seq):
+def matrix_to_euler(R: ArrayLike, seq: str) -> NDArray[np.float64]:
     """Euler angles (a, b, c) with euler_to_matrix((a, b, c), seq) == R.
 
     Ranges: a and c in (-pi, pi]; b in [-pi/2, pi/2] for Tait-Bryan sequences (all axes
@@ -160,8 +163,8 @@ def matrix_to_euler(R, seq):
     perm, sign, proper, extrinsic = _parse_seq(seq, "matrix_to_euler")
     R = _validate.rotation_matrix(R, "matrix_to_euler")
 
-    def kernel(R, out, singular):
-        def M(m, n):
+    def kernel(R: NDArray[np.float64], out: NDArray[np.float64], singular: NDArray[np.float64]) -> None:
+        def M(m: int, n: int) -> NDArray[np.float64]:
             return R[:, perm[m], perm[n]]
 
         # The "direct" outer angle is the last one as written: c (intrinsic) or a (extrinsic).

@@ -1,12 +1,15 @@
 """Rotation matrices: the rotation test, the rotation angle and the geodesic distance."""
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from ._validate import ROTATION_TOL
 
 
-def is_rotation_matrix(R, tol=1e-9):
+def is_rotation_matrix(R: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
     """True where ``R`` is a rotation matrix within ``tol``.
 
     Test: with the columns c0, c1, c2 of R, the defect
@@ -36,16 +39,17 @@ def is_rotation_matrix(R, tol=1e-9):
     return _validate.rotation_defect(R) <= tol
 
 
-def _angle_from_matrix(R):
+def _angle_from_matrix(R: NDArray[np.float64]) -> NDArray[np.float64]:
     axial = np.stack(
         [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1
     )
     sin_angle = 0.5 * np.linalg.norm(axial, axis=-1)
     cos_angle = 0.5 * (R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0)
-    return np.arctan2(sin_angle, cos_angle)
+    angle: NDArray[np.float64] = np.arctan2(sin_angle, cos_angle)
+    return angle
 
 
-def rotation_angle(R, tol=ROTATION_TOL):
+def rotation_angle(R: ArrayLike, tol: float = ROTATION_TOL) -> NDArray[np.float64]:
     """The rotation angle of ``R`` in [0, pi], accurate for tiny angles and near pi.
 
     Formula: theta = atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2), since R - R^T = 2 sin(theta) [n]x
@@ -69,7 +73,7 @@ def rotation_angle(R, tol=ROTATION_TOL):
     return _angle_from_matrix(R)
 
 
-def geodesic_distance(R1, R2, tol=ROTATION_TOL):
+def geodesic_distance(R1: ArrayLike, R2: ArrayLike, tol: float = ROTATION_TOL) -> NDArray[np.float64]:
     """The angle in [0, pi] of the rotation R1^T R2 that takes R1 to R2.
 
     Formula: ||R1 - R2||_F = 2 sqrt(2) sin(theta / 2), used for theta < pi/2 because the difference

@@ -23,14 +23,23 @@ Output: a figure with the world frame {A} dashed and {B} turned by 30 degrees ab
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import AbstractContextManager
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
 try:
     import matplotlib
     import matplotlib.pyplot as plt
+    from cycler import cycler
+    from matplotlib.artist import Artist
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from mpl_toolkits.mplot3d import Axes3D
 except ImportError as error:  # pragma: no cover - depends on the installation
     raise ImportError("rotlib.plot needs matplotlib: pip install 'rotlib[plot]'") from error
 
@@ -48,7 +57,7 @@ GREY = "#7F7F7F"
 FRAME_COLORS = (VERMILLION, BLUISH_GREEN, BLUE)
 PALETTE = (BLUE, VERMILLION, BLUISH_GREEN, REDDISH_PURPLE, ORANGE, SKY_BLUE, BLACK)
 
-BOOK_RC = {
+BOOK_RC: dict[str, Any] = {
     "figure.facecolor": "white",
     "figure.edgecolor": "white",
     "axes.facecolor": "white",
@@ -60,7 +69,7 @@ BOOK_RC = {
     "axes.edgecolor": "#333333",
     "xtick.color": "#333333",
     "ytick.color": "#333333",
-    "axes.prop_cycle": matplotlib.cycler(color=list(PALETTE)),
+    "axes.prop_cycle": cycler(color=list(PALETTE)),
     "font.size": 11,
     "axes.titlesize": 12,
     "legend.fontsize": 10,
@@ -71,13 +80,13 @@ BOOK_RC = {
 }
 
 
-def book_style():
+def book_style() -> AbstractContextManager[None]:
     """Context manager applying the book's matplotlib style (opaque white background, Okabe-Ito colours).
 
     Example Input: ``with book_style(): fig, axes = new_figure()``
     Output: figures created inside the block have a white, opaque background.
     """
-    return matplotlib.rc_context(BOOK_RC)
+    return matplotlib.rc_context(BOOK_RC)  # type: ignore[arg-type]  # rc keys are checked at runtime
 
 
 def use_book_style() -> None:
@@ -85,10 +94,10 @@ def use_book_style() -> None:
 
     Example Input: ``use_book_style()``; Output: ``matplotlib.rcParams["figure.facecolor"] == "white"``.
     """
-    matplotlib.rcParams.update(BOOK_RC)
+    matplotlib.rcParams.update(BOOK_RC)  # type: ignore[arg-type]
 
 
-def _as_vector(value, size: int, name: str) -> np.ndarray:
+def _as_vector(value: ArrayLike, size: int, name: str) -> NDArray[np.float64]:
     """A finite float vector of shape (size,), or rotlib's TypeError/ValueError naming ``name``."""
     array = _validate.real_array(value, "rotlib.plot", name, (size,), f" ({size} coordinates)")
     if array.shape != (size,):
@@ -96,20 +105,20 @@ def _as_vector(value, size: int, name: str) -> np.ndarray:
     return array
 
 
-def _as_matrix(value, name: str) -> np.ndarray:
+def _as_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
     array = _validate.real_array(value, "rotlib.plot", name, (3, 3), " (a 3x3 rotation matrix)")
     if array.shape != (3, 3):
         raise ValueError(f"rotlib.plot: {name} must be one matrix of shape (3, 3); got shape {array.shape}")
     return array
 
 
-def is_3d(ax) -> bool:
+def is_3d(ax: Axes) -> bool:
     """True for a 3D (mplot3d) axes, False for an ordinary 2D axes."""
     return getattr(ax, "name", "") == "3d"
 
 
-def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0, title: str | None = None,
-                 labels: Sequence[str] = ("x", "y", "z")):
+def setup_axes3d(ax: Axes3D, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0, title: str | None = None,
+                 labels: Sequence[str] = ("x", "y", "z")) -> Axes3D:
     """Prepare a 3D axes: equal scale on all axes from ``-limit`` to ``limit``, light panes, axis labels.
 
     ``elev`` and ``azim`` are matplotlib's view angles in degrees (the only degrees of this module).
@@ -137,8 +146,8 @@ def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0,
     return ax
 
 
-def setup_axes2d(ax, limit: float = 1.2, title: str | None = None, labels: Sequence[str] = ("x", "y"),
-                 grid: bool = True):
+def setup_axes2d(ax: Axes, limit: float = 1.2, title: str | None = None, labels: Sequence[str] = ("x", "y"),
+                 grid: bool = True) -> Axes:
     """Prepare a 2D axes: equal aspect from ``-limit`` to ``limit``, thin lines through the origin.
 
     Example Input: ``setup_axes2d(ax, limit=5, labels=("Re", "Im"))``; Output: the same ``ax``.
@@ -160,7 +169,7 @@ def setup_axes2d(ax, limit: float = 1.2, title: str | None = None, labels: Seque
 
 
 def new_figure(ncols: int = 1, nrows: int = 1, projection: str | None = "3d", width: float = 4.2,
-               height: float | None = None, limit: float = 1.2, **setup):
+               height: float | None = None, limit: float = 1.2, **setup: Any) -> tuple[Figure, list[Any]]:
     """A figure with ``nrows * ncols`` prepared axes (3D by default, ``projection=None`` for 2D).
 
     Returns ``(fig, axes)`` with ``axes`` a flat list. The figure background is opaque white whatever the
@@ -172,7 +181,7 @@ def new_figure(ncols: int = 1, nrows: int = 1, projection: str | None = "3d", wi
     height = width if height is None else height
     fig = plt.figure(figsize=(width * ncols, height * nrows), facecolor="white")
     fig.patch.set_alpha(1.0)
-    axes = []
+    axes: list[Any] = []
     for index in range(nrows * ncols):
         if projection == "3d":
             ax = fig.add_subplot(nrows, ncols, index + 1, projection="3d")
@@ -184,8 +193,8 @@ def new_figure(ncols: int = 1, nrows: int = 1, projection: str | None = "3d", wi
     return fig, axes
 
 
-def draw_vector(ax, vector, origin=None, color: str = BLUE, label: str | None = None, linestyle: str = "-",
-                linewidth: float = 2.0, alpha: float = 1.0, label_offset: float = 1.08, **kwargs):
+def draw_vector(ax: Any, vector: ArrayLike, origin: ArrayLike | None = None, color: str = BLUE, label: str | None = None, linestyle: str = "-",
+                linewidth: float = 2.0, alpha: float = 1.0, label_offset: float = 1.08, **kwargs: Any) -> Artist:
     """Draw ``vector`` as an arrow from ``origin`` (the zero vector by default) on a 2D or 3D axes.
 
     ``label`` is written just beyond the tip (mathtext such as ``"$^AP$"`` works). Returns the artist.
@@ -194,6 +203,7 @@ def draw_vector(ax, vector, origin=None, color: str = BLUE, label: str | None = 
     size = 3 if is_3d(ax) else 2
     tip = _as_vector(vector, size, "vector")
     start = np.zeros(size) if origin is None else _as_vector(origin, size, "origin")
+    artist: Artist
     if size == 3:
         artist = ax.quiver(*start, *tip, color=color, linestyle=linestyle, linewidth=linewidth, alpha=alpha,
                            arrow_length_ratio=0.12 if np.linalg.norm(tip) > 0 else 0.0, **kwargs)
@@ -207,9 +217,9 @@ def draw_vector(ax, vector, origin=None, color: str = BLUE, label: str | None = 
     return artist
 
 
-def draw_frame(ax, R=None, origin=(0.0, 0.0, 0.0), label: str | None = None, scale: float = 1.0,
+def draw_frame(ax: Axes3D, R: ArrayLike | None = None, origin: ArrayLike = (0.0, 0.0, 0.0), label: str | None = None, scale: float = 1.0,
                colors: Sequence[str] = FRAME_COLORS, linestyle: str = "-", linewidth: float = 2.0,
-               alpha: float = 1.0, axis_names: Sequence[str] = ("x", "y", "z")):
+               alpha: float = 1.0, axis_names: Sequence[str] = ("x", "y", "z")) -> list[Artist]:
     """Draw a frame: the three columns of ``R`` (``A_R_B``: the axes of {B} in {A}) as arrows from ``origin``.
 
     The axis tips are labelled ``x_B, y_B, z_B`` when ``label="B"``; ``R=None`` draws the identity.
@@ -233,8 +243,8 @@ def draw_frame(ax, R=None, origin=(0.0, 0.0, 0.0), label: str | None = None, sca
     return arrows
 
 
-def circle_points(normal, radius: float = 1.0, center=(0.0, 0.0, 0.0), start=None, angle: float = 2 * np.pi,
-                  num: int = 100) -> np.ndarray:
+def circle_points(normal: ArrayLike, radius: float = 1.0, center: ArrayLike = (0.0, 0.0, 0.0), start: ArrayLike | None = None, angle: float = 2 * np.pi,
+                  num: int = 100) -> NDArray[np.float64]:
     """Points ``(num, 3)`` of a circle (or an arc of ``angle`` radians) about the unit ``normal``.
 
     The arc starts at ``center + radius * u`` with ``u`` the part of ``start`` perpendicular to ``normal``
@@ -259,29 +269,33 @@ def circle_points(normal, radius: float = 1.0, center=(0.0, 0.0, 0.0), start=Non
     u = u / np.linalg.norm(u)
     w = np.cross(n, u)
     t = np.linspace(0.0, angle, num)[:, None]
-    return c + radius * (np.cos(t) * u + np.sin(t) * w)
+    points: NDArray[np.float64] = c + radius * (np.cos(t) * u + np.sin(t) * w)
+    return points
 
 
-def draw_circle(ax, normal, radius: float = 1.0, center=(0.0, 0.0, 0.0), color: str = GREY,
-                linewidth: float = 1.5, linestyle: str = "-", alpha: float = 1.0, **kwargs):
+def draw_circle(ax: Axes3D, normal: ArrayLike, radius: float = 1.0, center: ArrayLike = (0.0, 0.0, 0.0), color: str = GREY,
+                linewidth: float = 1.5, linestyle: str = "-", alpha: float = 1.0, **kwargs: Any) -> Line2D:
     """Draw the full circle of ``radius`` about ``normal`` on a 3D axes (a gimbal ring, a rotation orbit).
 
     Example Input: ``draw_circle(ax, R[:, 2], radius=1.0)``; Output: the ring perpendicular to R's z axis.
     """
     points = circle_points(normal, radius=radius, center=center)
+    line: Line2D
     (line,) = ax.plot(points[:, 0], points[:, 1], points[:, 2], color=color, linewidth=linewidth,
                       linestyle=linestyle, alpha=alpha, **kwargs)
     return line
 
 
-def draw_arc(ax, axis, start, angle: float, radius: float = 0.5, center=(0.0, 0.0, 0.0), color: str = BLACK,
-             label: str | None = None, linewidth: float = 1.5, arrow: bool = True):
+def draw_arc(ax: Axes3D, axis: ArrayLike, start: ArrayLike, angle: float, radius: float = 0.5,
+             center: ArrayLike = (0.0, 0.0, 0.0), color: str = BLACK,
+             label: str | None = None, linewidth: float = 1.5, arrow: bool = True) -> Line2D:
     """Draw the arc of ``angle`` radians about ``axis`` starting towards ``start``, with an arrow head.
 
     Marks a rotation angle: e.g. ``draw_arc(ax, [1, 0, 0], [0, 1, 0], np.pi / 6, label=r"$30^\\circ$")``.
     Output: the Line3D of the arc (its last point is the start direction turned by ``angle``).
     """
     points = circle_points(axis, radius=radius, center=center, start=start, angle=angle, num=60)
+    line: Line2D
     (line,) = ax.plot(points[:, 0], points[:, 1], points[:, 2], color=color, linewidth=linewidth)
     if arrow and abs(angle) > 1e-9:
         tangent = points[-1] - points[-2]
@@ -295,7 +309,7 @@ def draw_arc(ax, axis, start, angle: float, radius: float = 0.5, center=(0.0, 0.
     return line
 
 
-def finish(fig):
+def finish(fig: Figure) -> Figure:
     """Final touch before a figure is shown: an opaque white background whatever the style in force.
 
     (The notebook's inline backend already crops to the drawn content, so no layout call is needed.)

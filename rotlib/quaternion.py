@@ -7,16 +7,19 @@ matrices) work on arbitrary quaternions. A zero quaternion raises ValueError whe
 by |q| is needed.
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
 
-def _components(q):
+def _components(q: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     return q[..., 0], q[..., 1], q[..., 2], q[..., 3]
 
 
-def quat_mul(p, q):
+def quat_mul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     """Hamilton product p q.
 
     Formula (eq-quat-product): with p = [p0, p_vec], q = [q0, q_vec],
@@ -41,7 +44,7 @@ def quat_mul(p, q):
     return _validate.blockwise(_quat_mul_kernel, [(p, 1), (q, 1)], [(4,)])[0]
 
 
-def _quat_mul_kernel(p, q, out):
+def _quat_mul_kernel(p: NDArray[np.float64], q: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     pw, px, py, pz = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
     qw, qx, qy, qz = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     out[:, 0] = pw * qw - px * qx - py * qy - pz * qz
@@ -50,7 +53,7 @@ def _quat_mul_kernel(p, q, out):
     out[:, 3] = pw * qz + px * qy - py * qx + pz * qw
 
 
-def quat_conj(q):
+def quat_conj(q: ArrayLike) -> NDArray[np.float64]:
     """Conjugate q* = [w, -x, -y, -z].
 
     Book: chapters/quaternions.md, eq-quat-conjugate.
@@ -65,10 +68,11 @@ def quat_conj(q):
     array([ 1., -2., -3., -4.])
     """
     q = _validate.quaternion(q, "quat_conj")
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+    conjugate: NDArray[np.float64] = q * np.array([1.0, -1.0, -1.0, -1.0])
+    return conjugate
 
 
-def quat_norm(q):
+def quat_norm(q: ArrayLike) -> NDArray[np.float64]:
     """Norm |q| = sqrt(w^2 + x^2 + y^2 + z^2).
 
     Book: chapters/quaternions.md, eq-quat-norm.
@@ -83,10 +87,11 @@ def quat_norm(q):
     5.0
     """
     q = _validate.quaternion(q, "quat_norm")
-    return np.linalg.norm(q, axis=-1)
+    norm: NDArray[np.float64] = np.linalg.norm(q, axis=-1)
+    return norm
 
 
-def quat_normalize(q):
+def quat_normalize(q: ArrayLike) -> NDArray[np.float64]:
     """Unit quaternion q / |q|.
 
     Book: chapters/quaternions.md, eq-quat-norm.
@@ -104,7 +109,7 @@ def quat_normalize(q):
     return q / np.sqrt(sq_norm)[..., None]
 
 
-def quat_inv(q):
+def quat_inv(q: ArrayLike) -> NDArray[np.float64]:
     """Inverse q^-1 = q* / |q|^2 (equal to q* for a unit quaternion).
 
     Book: chapters/quaternions.md, eq-quat-inverse.
@@ -121,10 +126,11 @@ def quat_inv(q):
     array([1., 0., 0., 0.])
     """
     q, sq_norm = _validate.nonzero_quaternion(q, "quat_inv")
-    return q * np.array([1.0, -1.0, -1.0, -1.0]) / sq_norm[..., None]
+    inverse: NDArray[np.float64] = q * np.array([1.0, -1.0, -1.0, -1.0]) / sq_norm[..., None]
+    return inverse
 
 
-def quat_left_matrix(p):
+def quat_left_matrix(p: ArrayLike) -> NDArray[np.float64]:
     """The 4x4 matrix L(p) of left multiplication: L(p) @ q == quat_mul(p, q).
 
     Formula: L(p) = [[p0, -p1, -p2, -p3], [p1, p0, -p3, p2], [p2, p3, p0, -p1], [p3, -p2, p1, p0]].
@@ -147,7 +153,7 @@ def quat_left_matrix(p):
     return _matrix_from_rows([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]])
 
 
-def quat_right_matrix(q):
+def quat_right_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """The 4x4 matrix R(q) of right multiplication: R(q) @ p == quat_mul(p, q).
 
     Formula: R(q) = [[q0, -q1, -q2, -q3], [q1, q0, q3, -q2], [q2, -q3, q0, q1], [q3, q2, -q1, q0]].
@@ -170,12 +176,12 @@ def quat_right_matrix(q):
     return _matrix_from_rows([[w, -x, -y, -z], [x, w, z, -y], [y, -z, w, x], [z, y, -x, w]])
 
 
-def _matrix_from_rows(rows):
+def _matrix_from_rows(rows: list[list[NDArray[np.float64]]]) -> NDArray[np.float64]:
     """A (..., 4, 4) array from a 4x4 nested list of (...) arrays."""
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
-def quat_to_matrix(q):
+def quat_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix of the (normalized) quaternion q.
 
     Formula (a quadratic form in q, divided by |q|^2 so that any non-zero q is accepted):
@@ -204,11 +210,11 @@ def quat_to_matrix(q):
     return R
 
 
-def _quat_to_matrix_kernel(q, R, sq_norm):
+def _quat_to_matrix_kernel(q: NDArray[np.float64], R: NDArray[np.float64], sq_norm: NDArray[np.float64]) -> None:
     _rotation_from_components(q[:, 0], q[:, 1], q[:, 2], q[:, 3], R, sq_norm)
 
 
-def _rotation_from_components(w, x, y, z, R, sq_norm):
+def _rotation_from_components(w: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float64], z: NDArray[np.float64], R: NDArray[np.float64], sq_norm: NDArray[np.float64]) -> None:
     """R[:] = the rotation of the quaternion (w, x, y, z), given as arrays; sq_norm[:] = |q|^2."""
     ww, xx, yy, zz = w * w, x * x, y * y, z * z
     np.add(ww + xx, yy + zz, out=sq_norm)
@@ -228,7 +234,7 @@ def _rotation_from_components(w, x, y, z, R, sq_norm):
     R[:, 2, 2] = (ww - xx - yy + zz) * inv
 
 
-def matrix_to_quat(R):
+def matrix_to_quat(R: ArrayLike) -> NDArray[np.float64]:
     """Unit quaternion of the rotation matrix R, with w >= 0.
 
     Method (Shepperd 1978 / Markley 2008): the symmetric matrix
@@ -255,12 +261,12 @@ def matrix_to_quat(R):
     return _quat_of_rotation(_validate.rotation_matrix(R, "matrix_to_quat"))
 
 
-def _quat_of_rotation(R):
+def _quat_of_rotation(R: NDArray[np.float64]) -> NDArray[np.float64]:
     """matrix_to_quat of an already validated float array."""
     return _validate.blockwise(_matrix_to_quat_kernel, [(R, 2)], [(4,)])[0]
 
 
-def _matrix_to_quat_kernel(R, q):
+def _matrix_to_quat_kernel(R: NDArray[np.float64], q: NDArray[np.float64]) -> None:
     r00, r01, r02 = R[:, 0, 0], R[:, 0, 1], R[:, 0, 2]
     r10, r11, r12 = R[:, 1, 0], R[:, 1, 1], R[:, 1, 2]
     r20, r21, r22 = R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]
@@ -278,18 +284,18 @@ def _matrix_to_quat_kernel(R, q):
     q[:, 0], q[:, 1], q[:, 2], q[:, 3] = w * scale + 0.0, x * scale, y * scale, z * scale  # +0.0: no -0.0
 
 
-def _canonical_sign_of(w, x, y, z):
+def _canonical_sign_of(w: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float64], z: NDArray[np.float64]) -> NDArray[np.float64]:
     """+1 or -1: the sign that makes w > 0, or, when w == 0, the first non-zero of x, y, z > 0."""
     leading = np.where(w != 0, w, np.where(x != 0, x, np.where(y != 0, y, z)))
     return np.copysign(1.0, leading)
 
 
-def _canonical_sign(q):
+def _canonical_sign(q: NDArray[np.float64]) -> NDArray[np.float64]:
     """q or -q, whichever satisfies matrix_to_quat's sign rule."""
     return q * _canonical_sign_of(*_components(q))[..., None]
 
 
-def quat_rotate(q, v):
+def quat_rotate(q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     """Rotate the vectors v by the rotation of q: the vector part of q v q^-1.
 
     Formula: with u = q_vec / |q| and w = q0 / |q|, t = 2 u x v, v' = v + w t + u x t
@@ -316,7 +322,7 @@ def quat_rotate(q, v):
     return out
 
 
-def _quat_rotate_kernel(q, v, out, sq_norm):
+def _quat_rotate_kernel(q: NDArray[np.float64], v: NDArray[np.float64], out: NDArray[np.float64], sq_norm: NDArray[np.float64]) -> None:
     w, ux, uy, uz = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     np.add(w * w + ux * ux, uy * uy + uz * uz, out=sq_norm)
     inv_norm = 1.0 / np.sqrt(sq_norm)
@@ -330,7 +336,7 @@ def _quat_rotate_kernel(q, v, out, sq_norm):
     out[:, 2] = vz + w * tz + (ux * ty - uy * tx)
 
 
-def _unit_and_aligned(q0, q1):
+def _unit_and_aligned(q0: NDArray[np.float64], q1: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """q0, q1 normalized, with q1 flipped to -q1 where q0 . q1 < 0 (the shorter arc)."""
     q0 = q0 / np.linalg.norm(q0, axis=-1, keepdims=True)
     q1 = q1 / np.linalg.norm(q1, axis=-1, keepdims=True)
@@ -338,12 +344,13 @@ def _unit_and_aligned(q0, q1):
     return q0, np.where(dot < 0, -q1, q1)
 
 
-def _half_arc(q0, q1):
+def _half_arc(q0: NDArray[np.float64], q1: NDArray[np.float64]) -> NDArray[np.float64]:
     """Angle between unit 4-vectors, 2 atan2(|q0 - q1|, |q0 + q1|): accurate when they are close."""
-    return 2.0 * np.arctan2(np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1))
+    angle: NDArray[np.float64] = 2.0 * np.arctan2(np.linalg.norm(q0 - q1, axis=-1), np.linalg.norm(q0 + q1, axis=-1))
+    return angle
 
 
-def slerp(q0, q1, t):
+def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     """Spherical linear interpolation from q0 (t = 0) to q1 (t = 1) along the shorter arc.
 
     Formula: with Omega the angle between q0 and q1 (after replacing q1 by -q1 if q0 . q1 < 0),
@@ -379,10 +386,11 @@ def slerp(q0, q1, t):
     out = ((1.0 - t) * np.sinc((1.0 - t) * omega / np.pi) * scale) * q0 + (
         t * np.sinc(t * omega / np.pi) * scale
     ) * q1
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+    unit: NDArray[np.float64] = out / np.linalg.norm(out, axis=-1, keepdims=True)
+    return unit
 
 
-def quat_distance(q1, q2):
+def quat_distance(q1: ArrayLike, q2: ArrayLike) -> NDArray[np.float64]:
     """Angle in [0, pi] of the rotation between the rotations of q1 and q2 (q ~ -q).
 
     Formula: theta = 2 Omega = 4 atan2(|q1 - q2|, |q1 + q2|) after normalizing and choosing the sign

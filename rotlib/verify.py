@@ -16,9 +16,16 @@ True
 sympy is imported only when ``against`` is called, so ``import rotlib`` needs numpy only.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: ``sampler(rng, n)``: one array-like of n values per symbol.
+Sampler = Callable[[np.random.Generator, int], Sequence[ArrayLike]]
 
 
 @dataclass(frozen=True)
@@ -26,13 +33,13 @@ class Report:
     """Result of ``against``: the worst absolute error over the samples and where it happened."""
 
     worst_error: float
-    worst_sample: dict
+    worst_sample: dict[str, float]
     expected: object
     got: object
     n: int
     label: str
 
-    def assert_close(self, tol=1e-12):
+    def assert_close(self, tol: float = 1e-12) -> Report:
         """Return self if worst_error <= tol, else raise AssertionError naming the worst sample."""
         if not self.worst_error <= tol:
             sample = ", ".join(f"{name} = {value!r}" for name, value in self.worst_sample.items())
@@ -42,15 +49,15 @@ class Report:
             )
         return self
 
-    def __str__(self):
+    def __str__(self) -> str:
         return f"{self.label}: worst absolute error {self.worst_error:.3g} over {self.n} samples"
 
 
-def _uniform_sampler(rng, n, count):
+def _uniform_sampler(rng: np.random.Generator, n: int, count: int) -> list[NDArray[np.float64]]:
     return [rng.uniform(-np.pi, np.pi, n) for _ in range(count)]
 
 
-def _evaluate(expr, symbols, samples, n):
+def _evaluate(expr: Any, symbols: tuple[Any, ...], samples: list[NDArray[np.float64]], n: int) -> NDArray[Any]:
     """The expression at every sample, as an array (n,) for a scalar or (n, rows, cols) for a matrix."""
     import sympy as sp
 
@@ -61,7 +68,8 @@ def _evaluate(expr, symbols, samples, n):
     return np.broadcast_to(np.asarray(value), (n,))
 
 
-def against(expr, symbols, fn, sampler=None, n=200, seed=0):
+def against(expr: Any, symbols: Any, fn: Callable[..., ArrayLike], sampler: Sampler | None = None, n: int = 200,
+            seed: int = 0) -> Report:
     """Compare ``expr`` (a sympy scalar, Matrix, or list of scalars = column) with ``fn(*samples)``.
 
     ``sampler(rng, n)`` returns one array of n values per symbol (default: uniform in [-pi, pi]
