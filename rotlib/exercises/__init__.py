@@ -17,8 +17,10 @@ from __future__ import annotations
 
 import json
 import os
+from typing import Any
 
 from . import registry
+from ._typing import Answer, Params, Spec
 from .checker import CheckResult, check_spec
 from .registry import BANK, CHAPTERS, VARIANTS, get, params_of, spec_of
 from . import bank_rotation_matrices, bank_euler_angles, bank_gimbal_lock, bank_complex_numbers  # noqa: F401  (register)
@@ -29,7 +31,7 @@ from .text import tidy_markdown
 VARIANT_ENV = "ROTLIB_VARIANT"
 SUBMISSION_LOG_ENV = "ROTLIB_SUBMISSION_LOG"
 _state = {"variant": 0}
-_submissions: list[dict] = []
+_submissions: list[dict[str, Any]] = []
 
 
 def ids() -> list[str]:
@@ -63,7 +65,7 @@ def current_variant() -> int:
     return _state["variant"]
 
 
-def _seed(seed):
+def _seed(seed: int | None) -> int:
     return _state["variant"] if seed is None else seed
 
 
@@ -75,35 +77,35 @@ def chapter(exercise_id: str) -> str:
     return get(exercise_id).chapter
 
 
-def params(exercise_id: str, seed=None) -> dict:
+def params(exercise_id: str, seed: int | None = None) -> Params:
     """The numbers of the statement of this variant (angles in radians, vectors as lists)."""
     return params_of(exercise_id, _seed(seed))
 
 
-def statement(exercise_id: str, seed=None) -> str:
+def statement(exercise_id: str, seed: int | None = None) -> str:
     """Markdown ($-math only) of the statement, ending with the expected answer format."""
     exercise = get(exercise_id)
     spec = spec_of(exercise_id, _seed(seed))
     return tidy_markdown(exercise.statement(params_of(exercise_id, _seed(seed)))) + f"\n\n*Answer:* {spec['expect']}."
 
 
-def solution_text(exercise_id: str, seed=None) -> str:
+def solution_text(exercise_id: str, seed: int | None = None) -> str:
     """Markdown ($-math only) of the worked solution."""
     return tidy_markdown(get(exercise_id).solution_text(params_of(exercise_id, _seed(seed))))
 
 
-def solution(exercise_id: str, seed=None):
+def solution(exercise_id: str, seed: int | None = None) -> Answer:
     """The reference answer (lists of floats, a float, or an expression string); it passes ``check``."""
     exercise = get(exercise_id)
     return registry.jsonable(exercise.solution(params_of(exercise_id, _seed(seed))))
 
 
-def web_spec(exercise_id: str, seed=None) -> dict:
+def web_spec(exercise_id: str, seed: int | None = None) -> Spec:
     """Everything the browser checker needs for one variant (JSON-able; see answers.py)."""
     return spec_of(exercise_id, _seed(seed))
 
 
-def check(exercise_id: str, answer, seed=None) -> CheckResult:
+def check(exercise_id: str, answer: Any, seed: int | None = None) -> CheckResult:
     """Judge ``answer`` for exercise ``exercise_id``; never raises for a bad answer (unknown id: KeyError).
 
     In a notebook the returned result displays as a one-line verdict with the hint. The answer is
@@ -121,7 +123,7 @@ def check(exercise_id: str, answer, seed=None) -> CheckResult:
     return result
 
 
-def _answer_json(answer):
+def _answer_json(answer: Any) -> dict[str, Any]:
     try:
         value = registry.jsonable(answer)
         json.dumps(value)
@@ -130,7 +132,7 @@ def _answer_json(answer):
         return {"unreadable": f"{type(answer).__module__}.{type(answer).__name__}"}
 
 
-def _record(exercise_id, seed, answer) -> dict:
+def _record(exercise_id: str, seed: int, answer: Any) -> dict[str, Any]:
     entry = {"id": exercise_id, "seed": seed, **_answer_json(answer)}
     path = os.environ.get(SUBMISSION_LOG_ENV)
     if path:
@@ -143,7 +145,7 @@ def _record(exercise_id, seed, answer) -> dict:
     return entry
 
 
-def submissions() -> list[dict]:
+def submissions() -> list[dict[str, Any]]:
     """Every ``check`` call of this session: id, seed, the answer (JSON) and the verdict."""
     return [dict(s) for s in _submissions]
 

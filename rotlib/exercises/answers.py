@@ -27,12 +27,15 @@ degrees matches), ``swapcase`` (Euler angles of the other of intrinsic/extrinsic
 from __future__ import annotations
 
 import math
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
+from ._typing import Mistake, Spec, Tree
 from .parsing import AnswerError, evaluate
 
-DEFAULTS = {
+DEFAULTS: dict[str, dict[str, float]] = {
     "scalar": {"tol": 2e-3, "rtol": 1e-3},
     "angle": {"tol": 2e-3},
     "vector": {"tol": 2e-3, "rtol": 1e-3},
@@ -52,7 +55,7 @@ def wrap_angle(x: float) -> float:
     return math.pi if y == -math.pi else y
 
 
-def rotation_chord_angle(a, r) -> float:
+def rotation_chord_angle(a: ArrayLike, r: ArrayLike) -> float:
     """Geodesic angle 2 asin(|A - R|_F / (2 sqrt 2)) between two 3x3 matrices (accurate near 0)."""
     with np.errstate(all="ignore"):
         chord = float(np.linalg.norm(np.asarray(a, float) - np.asarray(r, float)))
@@ -61,25 +64,25 @@ def rotation_chord_angle(a, r) -> float:
     return 2 * math.asin(min(1.0, chord / (2 * math.sqrt(2))))
 
 
-def euler_matrix(angles, seq: str):
+def euler_matrix(angles: ArrayLike, seq: str) -> NDArray[np.float64]:
     from rotlib import euler_to_matrix
 
     return euler_to_matrix(np.asarray(angles, float), seq)
 
 
-def entries_close(a, r, tol: float, rtol: float) -> bool:
+def entries_close(a: ArrayLike, r: ArrayLike, tol: float, rtol: float) -> bool:
     with np.errstate(all="ignore"):
         return bool(np.all(np.abs(np.asarray(a, float) - np.asarray(r, float)) <= tol + rtol * np.abs(np.asarray(r, float))))
 
 
-def max_error(a, r) -> float:
+def max_error(a: ArrayLike, r: ArrayLike) -> float:
     with np.errstate(all="ignore"):
         return float(np.max(np.abs(np.asarray(a, float) - np.asarray(r, float))))
 
 
-def symbolic_values(spec: dict, tree) -> list:
+def symbolic_values(spec: Spec, tree: Tree) -> list[float | None]:
     """Values of an expression tree at the spec's sample points (None where it is undefined)."""
-    values = []
+    values: list[float | None] = []
     for point in spec["points"]:
         try:
             values.append(evaluate(tree, dict(zip(spec["symbols"], point))))
@@ -88,13 +91,14 @@ def symbolic_values(spec: dict, tree) -> list:
     return values
 
 
-def same_values(values, target, rtol: float) -> bool:
+def same_values(values: list[float | None], target: list[float], rtol: float) -> bool:
     return all(v is not None and abs(v - t) <= rtol * (1 + abs(t)) for v, t in zip(values, target))
 
 
-def matches(spec: dict, value, target) -> bool:
+def matches(spec: Spec, value: Any, target: Any) -> bool:
     """Is ``value`` (read answer; for 'symbolic' its values at the points) equivalent to ``target``?"""
-    kind, tol = spec["kind"], spec.get("tol")
+    kind: str = spec["kind"]
+    tol = cast(float, spec.get("tol"))  # None only for the symbolic kind, which does not use it
     if kind == "symbolic":
         return same_values(value, target, spec["rtol"])
     if kind == "angle":
@@ -113,7 +117,7 @@ def matches(spec: dict, value, target) -> bool:
     raise ValueError(f"unknown answer kind {kind!r}")
 
 
-def transformed(spec: dict, value, transform: str):
+def transformed(spec: Spec, value: Any, transform: str) -> Any:
     """The answer under a mistake's transform, or None where the transform does not apply."""
     if transform == "degrees":
         return np.multiply(value, math.pi / 180).tolist() if isinstance(value, list) else value * math.pi / 180
@@ -129,7 +133,7 @@ def transformed(spec: dict, value, transform: str):
     raise ValueError(f"unknown mistake transform {transform!r}")
 
 
-def mistake_matches(spec: dict, value, mistake: dict) -> bool:
+def mistake_matches(spec: Spec, value: Any, mistake: Mistake) -> bool:
     if "value" in mistake:
         target = mistake["value"]
         if spec["kind"] == "rotation_quat":  # a mistaken quaternion need not have norm 1
@@ -140,11 +144,12 @@ def mistake_matches(spec: dict, value, mistake: dict) -> bool:
         return False
     if isinstance(candidate, tuple):  # Euler angles in the other of intrinsic / extrinsic
         other = spec["seq"].swapcase()
-        return rotation_chord_angle(euler_matrix(candidate[1], other), spec["reference"]) <= spec["tol"]
+        tol: float = spec["tol"]
+        return rotation_chord_angle(euler_matrix(candidate[1], other), spec["reference"]) <= tol
     return matches(spec, candidate, spec["reference"])
 
 
-def describe_shape(shape) -> str:
+def describe_shape(shape: Any) -> str:
     shape = tuple(shape)
     if shape == ():
         return "a single number"
@@ -153,7 +158,7 @@ def describe_shape(shape) -> str:
     return "a " + "x".join(str(n) for n in shape) + " array"
 
 
-def judge(spec: dict, value) -> tuple[bool, str, str | None]:
+def judge(spec: Spec, value: Any) -> tuple[bool, str, str | None]:
     """(correct, feedback, hint) for a read answer: nested lists of floats, or an expression tree."""
     kind = spec["kind"]
     if kind == "symbolic":
@@ -184,7 +189,7 @@ def judge(spec: dict, value) -> tuple[bool, str, str | None]:
     return False, generic_feedback(spec, value), None
 
 
-def correct_feedback(spec: dict) -> str:
+def correct_feedback(spec: Spec) -> str:
     """What 'correct' meant for this kind (the tolerance), in one sentence."""
     kind, tol = spec["kind"], spec.get("tol", 0)
     if kind in ("rotation_matrix", "euler"):
@@ -198,7 +203,7 @@ def correct_feedback(spec: dict) -> str:
     return "Every entry matches the answer within the tolerance."
 
 
-def generic_feedback(spec: dict, value) -> str:
+def generic_feedback(spec: Spec, value: Any) -> str:
     kind, reference = spec["kind"], spec["reference"]
     if kind == "rotation_quat":
         norm = math.sqrt(sum(v * v for v in value))

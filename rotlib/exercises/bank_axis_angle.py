@@ -4,54 +4,59 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .registry import Exercise, register
 from .text import deg, mat, num, quat, row, vec
 
 
-def random_direction(rng) -> list:
+def random_direction(rng: np.random.Generator) -> list[float]:
     v = rng.integers(-2, 3, size=3)
     while not v.any():
         v = rng.integers(-2, 3, size=3)
-    return v.astype(float).tolist()
+    direction: list[float] = v.astype(float).tolist()
+    return direction
 
 
-def aa_params(rng, seed, default_axis=(1.0, 2.0, 2.0), default_deg=60):
+def aa_params(rng: np.random.Generator, seed: int, default_axis: tuple[float, float, float] = (1.0, 2.0, 2.0),
+              default_deg: float = 60) -> Params:
     if seed == 0:
         return {"axis": list(default_axis), "angle": math.radians(default_deg)}
     return {"axis": random_direction(rng), "angle": math.radians(int(rng.integers(2, 33)) * 5)}
 
 
-def unit(axis) -> np.ndarray:
+def unit(axis: ArrayLike) -> NDArray[np.float64]:
     axis = np.asarray(axis, float)
-    return axis / np.linalg.norm(axis)
+    unit_axis: NDArray[np.float64] = axis / np.linalg.norm(axis)
+    return unit_axis
 
 
-def axis_words(p) -> str:
+def axis_words(p: Params) -> str:
     return f"the direction ${row(p['axis'])}$ (not necessarily of unit length)"
 
 
 # -- axis-angle to quaternion --------------------------------------------------------------------------
 
-def q_statement(p):
+def q_statement(p: Params) -> str:
     return (f"Give the rotation quaternion $[q_0, q_1, q_2, q_3]$ (scalar first) of the rotation by ${deg(p['angle'])}$ "
             f"about {axis_words(p)}.")
 
 
-def q_solution(p):
+def q_solution(p: Params) -> Answer:
     return rl.axis_angle_to_quat(p["axis"], p["angle"])
 
 
-def q_solution_text(p):
+def q_solution_text(p: Params) -> str:
     n = unit(p["axis"])
     return (f"Normalize the axis: $\\hat n = {vec(n)}$. Then $q_0 = \\cos(\\theta/2)$, $(q_1, q_2, q_3) = \\sin(\\theta/2)\\,\\hat n$ "
             f"with $\\theta/2 = {deg(p['angle'] / 2)}$: $q = {quat(q_solution(p))}$ (and $-q$ is the same rotation).")
 
 
-def q_mistakes(p):
+def q_mistakes(p: Params) -> list[Mistake]:
     n, t, raw = unit(p["axis"]), p["angle"], np.asarray(p["axis"], float)
     mistakes = [d.half_angle(np.r_[math.cos(t), math.sin(t) * n], "You used θ where the quaternion needs θ/2: "
                                                                    "q = [cos(θ/2), sin(θ/2) n]."),
@@ -74,26 +79,26 @@ register(Exercise(
 
 # -- Rodrigues' matrix ---------------------------------------------------------------------------------
 
-def r_params(rng, seed):
+def r_params(rng: np.random.Generator, seed: int) -> Params:
     return aa_params(rng, seed, default_axis=(0.0, 1.0, 1.0), default_deg=90)
 
 
-def r_statement(p):
+def r_statement(p: Params) -> str:
     return f"Use Rodrigues' formula to give the rotation matrix of the rotation by ${deg(p['angle'])}$ about {axis_words(p)}."
 
 
-def r_solution(p):
+def r_solution(p: Params) -> Answer:
     return rl.axis_angle_to_matrix(p["axis"], p["angle"])
 
 
-def r_solution_text(p):
+def r_solution_text(p: Params) -> str:
     n = unit(p["axis"])
     return ("With $\\hat n$ the unit axis and $K = [\\hat n]_\\times$ its cross-product matrix, "
             "$R = I + \\sin\\theta\\, K + (1 - \\cos\\theta)\\, K^2$. "
             f"Here $\\hat n = {vec(n)}$ and $\\theta = {deg(p['angle'])}$: $$ R = {mat(r_solution(p))} $$")
 
 
-def r_mistakes(p):
+def r_mistakes(p: Params) -> list[Mistake]:
     R, t, raw = r_solution(p), p["angle"], np.asarray(p["axis"], float)
     mistakes = [d.transpose(R, "Your matrix is the transpose: it rotates by -θ. Check the sign of the sin θ K term."),
                 d.half_angle(rl.axis_angle_to_matrix(p["axis"], t / 2), "You used θ/2: Rodrigues' formula takes the "
@@ -115,7 +120,7 @@ register(Exercise(
 
 # -- axis-angle from a matrix --------------------------------------------------------------------------
 
-def m_params(rng, seed):
+def m_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"axis": [1.0, 1.0, 1.0], "angle": math.radians(120)}
     p = aa_params(rng, seed)
@@ -123,21 +128,21 @@ def m_params(rng, seed):
     return p
 
 
-def m_matrix(p):
+def m_matrix(p: Params) -> NDArray[np.float64]:
     return rl.axis_angle_to_matrix(p["axis"], p["angle"])
 
 
-def m_statement(p):
+def m_statement(p: Params) -> str:
     return (f"A rotation has the matrix $$ R = {mat(m_matrix(p), 5)} $$ Find its rotation vector $\\theta\\,\\hat n$ "
             "(unit axis $\\hat n$ times the angle $\\theta \\in [0, \\pi]$ in radians).")
 
 
-def m_solution(p):
+def m_solution(p: Params) -> Answer:
     axis, angle = rl.matrix_to_axis_angle(m_matrix(p))
     return np.asarray(axis) * angle
 
 
-def m_solution_text(p):
+def m_solution_text(p: Params) -> str:
     axis, angle = rl.matrix_to_axis_angle(m_matrix(p))
     return ("$\\cos\\theta = (\\operatorname{tr} R - 1)/2$ and "
             "$\\hat n = (r_{32} - r_{23},\\; r_{13} - r_{31},\\; r_{21} - r_{12}) / (2\\sin\\theta)$. "
@@ -145,7 +150,7 @@ def m_solution_text(p):
             f"$\\theta\\hat n = {vec(m_solution(p))}$.")
 
 
-def m_mistakes(p):
+def m_mistakes(p: Params) -> list[Mistake]:
     v = m_solution(p)
     return [d.mistake("transpose", "Your axis points the wrong way: that is the rotation of R^T. "
                             "The axis is (r32 - r23, r13 - r31, r21 - r12) / (2 sin θ).", -v),
@@ -160,34 +165,35 @@ register(Exercise(
 
 # -- rotate a vector with Rodrigues' formula ---------------------------------------------------------
 
-def rr_params(rng, seed):
+def rr_params(rng: np.random.Generator, seed: int) -> Params:
     p = aa_params(rng, seed, default_axis=(0.0, 0.0, 2.0), default_deg=90)
     p["v"] = [1.0, 1.0, 1.0] if seed == 0 else rng.integers(-3, 4, size=3).astype(float).tolist()
     return p
 
 
-def rodrigues_raw(v, k, angle):
+def rodrigues_raw(v: ArrayLike, k: ArrayLike, angle: float) -> NDArray[np.float64]:
     """Rodrigues' formula with the axis used as given (normalized or not)."""
     v, k = np.asarray(v, float), np.asarray(k, float)
-    return v * math.cos(angle) + np.cross(k, v) * math.sin(angle) + k * (k @ v) * (1 - math.cos(angle))
+    rotated: NDArray[np.float64] = v * math.cos(angle) + np.cross(k, v) * math.sin(angle) + k * (k @ v) * (1 - math.cos(angle))
+    return rotated
 
 
-def rr_statement(p):
+def rr_statement(p: Params) -> str:
     return (f"Rotate $\\mathbf v = {vec(p['v'])}$ by ${deg(p['angle'])}$ about {axis_words(p)} with Rodrigues' formula "
             "$\\mathbf v_{\\text{rot}} = \\mathbf v\\cos\\theta + (\\mathbf k\\times\\mathbf v)\\sin\\theta + "
             "\\mathbf k(\\mathbf k\\cdot\\mathbf v)(1-\\cos\\theta)$, $\\mathbf k$ the unit axis.")
 
 
-def rr_solution(p):
+def rr_solution(p: Params) -> Answer:
     return rl.rodrigues(p["v"], p["axis"], p["angle"])
 
 
-def rr_solution_text(p):
+def rr_solution_text(p: Params) -> str:
     return (f"With $\\mathbf k = {vec(unit(p['axis']))}$ and $\\theta = {deg(p['angle'])}$ the three terms add up to "
             f"$$ \\mathbf v_{{\\text{{rot}}}} = {vec(rr_solution(p))} $$")
 
 
-def rr_mistakes(p):
+def rr_mistakes(p: Params) -> list[Mistake]:
     v, t = p["v"], p["angle"]
     mistakes = [d.mistake("transpose", "You rotated by -θ: the cross-product term is (k × v) sin θ, not (v × k) sin θ.",
                           rl.rodrigues(v, p["axis"], -t)),

@@ -2,48 +2,51 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .registry import Exercise, register
 from .text import cplx, deg, mat, num, vec
 
 
-def random_complex(rng) -> list:
+def random_complex(rng: np.random.Generator) -> list[float]:
     values = rng.integers(-5, 6, size=2)
     while not values.all():  # both parts non-zero, so no mistake coincides with the answer
         values = rng.integers(-5, 6, size=2)
-    return values.astype(float).tolist()
+    parts: list[float] = values.astype(float).tolist()
+    return parts
 
 
 # -- rotate a point of the plane --------------------------------------------------------------------
 
-def rot_params(rng, seed):
+def rot_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:  # the slides' example: (4, 1) by 30 degrees counterclockwise
         return {"point": [4.0, 1.0], "angle": math.radians(30)}
     return {"point": random_complex(rng), "angle": math.radians(int(rng.integers(1, 36)) * 10 * int(rng.choice([-1, 1])))}
 
 
-def rotate(point, angle):
+def rotate(point: Sequence[float], angle: float) -> list[float]:
     z = rl.complex_rotate(complex(*point), angle)
     return [float(np.real(z)), float(np.imag(z))]
 
 
-def rot_statement(p):
+def rot_statement(p: Params) -> str:
     x, y = p["point"]
     direction = "counterclockwise" if p["angle"] > 0 else "clockwise"
     return (f"Rotate the point $({num(x)}, {num(y)})$ of the plane {direction} by ${deg(abs(p['angle']))}$ "
             "about the origin, using complex multiplication. Give the new point as $[x, y]$.")
 
 
-def rot_solution(p):
+def rot_solution(p: Params) -> Answer:
     return rotate(p["point"], p["angle"])
 
 
-def rot_solution_text(p):
+def rot_solution_text(p: Params) -> str:
     x, y = p["point"]
     t = p["angle"]
     return (f"Write the point as $z = {cplx(x, y)}$ and multiply by $e^{{i\\theta}} = \\cos\\theta + i\\sin\\theta$ with "
@@ -51,7 +54,7 @@ def rot_solution_text(p):
             f"{cplx(*rot_solution(p))} $$")
 
 
-def rot_mistakes(p):
+def rot_mistakes(p: Params) -> list[Mistake]:
     return [d.conjugate(rotate(p["point"], -p["angle"]), "You rotated the wrong way: multiplying by the conjugate "
                                                           "cos θ - i sin θ turns by -θ."),
             d.degrees_value(rotate(p["point"], math.degrees(p["angle"])))]
@@ -66,20 +69,20 @@ register(Exercise(
 
 # -- magnitude -----------------------------------------------------------------------------------------
 
-def mag_params(rng, seed):
+def mag_params(rng: np.random.Generator, seed: int) -> Params:
     return {"z": [3.0, 4.0] if seed == 0 else random_complex(rng)}
 
 
-def mag_statement(p):
+def mag_statement(p: Params) -> str:
     a, b = p["z"]
     return f"Find the magnitude $\\lVert z \\rVert$ of $z = {cplx(a, b)}$."
 
 
-def mag_solution(p):
+def mag_solution(p: Params) -> Answer:
     return math.hypot(*p["z"])
 
 
-def mag_solution_text(p):
+def mag_solution_text(p: Params) -> str:
     a, b = p["z"]
     return f"For $z = a + bi$: $\\lVert z\\rVert = \\sqrt{{a^2 + b^2}} = \\sqrt{{{num(a * a + b * b)}}} = {num(mag_solution(p))}$."
 
@@ -93,22 +96,22 @@ register(Exercise(
 
 # -- the product as a matrix ---------------------------------------------------------------------------
 
-def pm_params(rng, seed):
+def pm_params(rng: np.random.Generator, seed: int) -> Params:
     return {"z1": [2.0, 3.0] if seed == 0 else random_complex(rng)}
 
 
-def pm_statement(p):
+def pm_statement(p: Params) -> str:
     a, b = p["z1"]
     return (f"Multiplying by $z_1 = {cplx(a, b)}$ is a linear map of the plane: "
             "$z_1 z_2 = M \\begin{bmatrix} c \\\\ d \\end{bmatrix}$ for $z_2 = c + di$. Give the $2\\times 2$ matrix $M$.")
 
 
-def pm_solution(p):
+def pm_solution(p: Params) -> Answer:
     a, b = p["z1"]
     return [[a, -b], [b, a]]
 
 
-def pm_solution_text(p):
+def pm_solution_text(p: Params) -> str:
     return ("With $z_1 = a + bi$: $z_1 z_2 = (ac - bd) + (ad + bc)i$, so $$ M = \\begin{bmatrix} a & -b \\\\ b & a \\end{bmatrix} = "
             f"{mat(pm_solution(p))} $$")
 
@@ -123,25 +126,26 @@ register(Exercise(
 
 # -- derive the rotated coordinates symbolically -------------------------------------------------------
 
-def sym_params(rng, seed):
+def sym_params(rng: np.random.Generator, seed: int) -> Params:
     return {"part": "real" if seed == 0 else str(rng.choice(["real", "imaginary"]))}
 
 
-def sym_statement(p):
+def sym_statement(p: Params) -> str:
     return (f"Expand $e^{{i\\theta}}(x + iy)$ with Euler's formula and give its **{p['part']}** part as an expression "
             "in `x`, `y` and `theta` (e.g. `x*cos(theta)`).")
 
 
-def sym_solution(p):
+def sym_solution(p: Params) -> Answer:
     return "x*cos(theta) - y*sin(theta)" if p["part"] == "real" else "x*sin(theta) + y*cos(theta)"
 
 
-def sym_solution_text(p):
+def sym_solution_text(p: Params) -> str:
+    part: str = p["part"]
     return ("$e^{i\\theta}(x+iy) = (\\cos\\theta + i\\sin\\theta)(x + iy) = (x\\cos\\theta - y\\sin\\theta) + "
-            "i\\,(x\\sin\\theta + y\\cos\\theta)$, so the " + p["part"] + f" part is `{sym_solution(p)}`.")
+            "i\\,(x\\sin\\theta + y\\cos\\theta)$, so the " + part + f" part is `{sym_solution(p)}`.")
 
 
-def sym_mistakes(p):
+def sym_mistakes(p: Params) -> list[Mistake]:
     # e^{-iθ}(x + iy) = (x cos θ + y sin θ) + i (y cos θ - x sin θ)
     wrong = "x*cos(theta) + y*sin(theta)" if p["part"] == "real" else "y*cos(theta) - x*sin(theta)"
     other = "x*sin(theta) + y*cos(theta)" if p["part"] == "real" else "x*cos(theta) - y*sin(theta)"

@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .bank_rotation_matrices import elementary
 from .registry import Exercise, register
 from .text import deg, mat, num
@@ -15,13 +18,13 @@ from .text import deg, mat, num
 AXIS_HAT = {"x": r"\hat X", "y": r"\hat Y", "z": r"\hat Z"}
 
 
-def random_degrees(rng, low: int, high: int) -> float:
+def random_degrees(rng: np.random.Generator, low: int, high: int) -> float:
     return math.radians(int(rng.choice([-1, 1])) * int(rng.integers(low, high + 1)) * 5)
 
 
 # -- compose two rotations in the right order ------------------------------------------------------
 
-def co_params(rng, seed):
+def co_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:  # the slides' example: x by 60 degrees, then the new y by 30 degrees
         return {"axes": ["x", "y"], "angles": [math.radians(60), math.radians(30)], "frame": "moving"}
     first, second = (str(a) for a in rng.choice(list("xyz"), size=2, replace=False))
@@ -29,11 +32,11 @@ def co_params(rng, seed):
             "frame": str(rng.choice(["moving", "fixed"]))}
 
 
-def co_factors(p):
+def co_factors(p: Params) -> list[NDArray[np.float64]]:
     return [elementary(a, t) for a, t in zip(p["axes"], p["angles"])]
 
 
-def co_statement(p):
+def co_statement(p: Params) -> str:
     (a1, a2), (t1, t2) = p["axes"], p["angles"]
     if p["frame"] == "moving":
         how = (f"first by ${deg(t1)}$ about its own ${AXIS_HAT[a1]}$ axis, then by ${deg(t2)}$ about its *new* "
@@ -45,12 +48,12 @@ def co_statement(p):
             "${}^A\\mathbf R_B$ of its final orientation.")
 
 
-def co_solution(p):
+def co_solution(p: Params) -> Answer:
     first, second = co_factors(p)
     return first @ second if p["frame"] == "moving" else second @ first
 
 
-def co_solution_text(p):
+def co_solution_text(p: Params) -> str:
     (a1, a2), (t1, t2) = p["axes"], p["angles"]
     f1, f2 = f"R_{a1}({deg(t1)})", f"R_{a2}({deg(t2)})"
     if p["frame"] == "moving":
@@ -60,7 +63,7 @@ def co_solution_text(p):
     return f"Turning {rule}:\n\n$$ {{}}^A\\mathbf R_B = {product} = {mat(co_solution(p))} $$"
 
 
-def co_mistakes(p):
+def co_mistakes(p: Params) -> list[Mistake]:
     first, second = co_factors(p)
     swapped = second @ first if p["frame"] == "moving" else first @ second
     why = ("turns about the moving (new) axes multiply on the right: R = R_first R_second"
@@ -80,30 +83,30 @@ register(Exercise(
 
 # -- the Z-Y-X matrix ------------------------------------------------------------------------------
 
-def zyx_params(rng, seed):
+def zyx_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"angles": [math.radians(30), math.radians(45), math.radians(60)]}
     return {"angles": [random_degrees(rng, 1, 34), random_degrees(rng, 1, 16), random_degrees(rng, 1, 34)]}
 
 
-def zyx_statement(p):
+def zyx_statement(p: Params) -> str:
     a, b, c = p["angles"]
     return ("The Z-Y-X Euler angles (intrinsic: about $Z$, then the new $Y'$, then the new $X''$) of a body are "
             f"$\\alpha = {deg(a)}$, $\\beta = {deg(b)}$, $\\gamma = {deg(c)}$. Give ${{}}^A\\mathbf R_B$.")
 
 
-def zyx_solution(p):
+def zyx_solution(p: Params) -> Answer:
     return rl.euler_to_matrix(p["angles"], "ZYX")
 
 
-def zyx_solution_text(p):
+def zyx_solution_text(p: Params) -> str:
     a, b, c = p["angles"]
     return ("Intrinsic Z-Y-X is the product $R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$ (in rotlib "
             "`euler_to_matrix([a, b, c], \"ZYX\")`):\n\n"
             f"$$ R_z({deg(a)})\\,R_y({deg(b)})\\,R_x({deg(c)}) = {mat(zyx_solution(p))} $$")
 
 
-def zyx_mistakes(p):
+def zyx_mistakes(p: Params) -> list[Mistake]:
     R = zyx_solution(p)
     return [d.mistake("intrinsic-extrinsic", "That is the extrinsic (fixed-axes) z-y-x product R_x(γ) R_y(β) R_z(α); "
                                              "about moving axes the product is R_z(α) R_y(β) R_x(γ).",
@@ -120,7 +123,7 @@ register(Exercise(
 
 # -- extract Z-Y-X and Z-Y-Z angles -------------------------------------------------------------------
 
-EXTRACTION = {
+EXTRACTION: dict[str, dict[str, Any]] = {
     "ZYX": {"what": "A body", "last": "x", "middle": (1, 15), "seed0": (40, -25, 70),
             "method": ("From $R = R_z(\\alpha)R_y(\\beta)R_x(\\gamma)$: $r_{31} = -\\sin\\beta$, "
                        "$\\tan\\alpha = r_{21}/r_{11}$, $\\tan\\gamma = r_{32}/r_{33}$ (use atan2). So "
@@ -141,25 +144,26 @@ def extraction_exercise(seq: str, exercise_id: str, title: str) -> Exercise:
     """An exercise 'find the Euler angles of this matrix' for the intrinsic sequence ``seq``."""
     info = EXTRACTION[seq]
 
-    def params(rng, seed):
+    def params(rng: np.random.Generator, seed: int) -> Params:
         if seed == 0:
             return {"angles": [math.radians(x) for x in info["seed0"]]}
         low, high = info["middle"]
         middle = random_degrees(rng, low, high) if seq[0] != seq[2] else math.radians(int(rng.integers(low, high + 1)) * 5)
         return {"angles": [random_degrees(rng, 1, 34), middle, random_degrees(rng, 1, 34)]}
 
-    def statement(p):
+    def statement(p: Params) -> str:
         R = rl.euler_to_matrix(p["angles"], seq)
         return (f"{info['what']} has the orientation $$ {{}}^A\\mathbf R_B = {mat(R, 5)} $$ Find {'-'.join(seq)} Euler "
                 f"angles $(\\alpha, \\beta, \\gamma)$ (intrinsic: $R = R_z(\\alpha) R_y(\\beta) R_{info['last']}(\\gamma)$) "
                 "in radians. Any triple that produces this matrix is accepted.")
 
-    def solution(p):
+    def solution(p: Params) -> Answer:
         return rl.matrix_to_euler(rl.euler_to_matrix(p["angles"], seq), seq)
 
-    def solution_text(p):
+    def solution_text(p: Params) -> str:
         a, b, c = solution(p)
-        return info["method"] % {"a": num(a), "b": num(b), "c": num(c)}
+        method: str = info["method"]
+        return method % {"a": num(a), "b": num(b), "c": num(c)}
 
     return Exercise(id=exercise_id, chapter="euler_angles", title=title, skill="extract Euler angles", kind="euler",
                     shape=(3,), params=params, statement=statement, solution=solution, solution_text=solution_text,

@@ -2,16 +2,21 @@
 from __future__ import annotations
 
 import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .bank_euler_angles import random_degrees
 from .registry import Exercise, register
 from .text import deg, mat, num
 
 
-def lock_params(rng, seed, at_lock_only=False):
+def lock_params(rng: np.random.Generator, seed: int, at_lock_only: bool = False) -> Params:
     """Z-Y-X angles; the middle one at +-90 degrees (or, for the detection exercise, sometimes not)."""
     if seed == 0:
         return {"angles": [math.radians(50), math.radians(90), math.radians(20)]}
@@ -25,27 +30,27 @@ def lock_params(rng, seed, at_lock_only=False):
             return {"angles": [a, beta, c]}
 
 
-def lock_matrix(p):
+def lock_matrix(p: Params) -> NDArray[np.float64]:
     return rl.euler_to_matrix(p["angles"], "ZYX")
 
 
-def given_matrix(p) -> str:
+def given_matrix(p: Params) -> str:
     return f"$$ {{}}^A\\mathbf R_B = {mat(lock_matrix(p), 5)} $$"
 
 
 # -- detect gimbal lock -------------------------------------------------------------------------------
 
-def detect_statement(p):
+def detect_statement(p: Params) -> str:
     return (f"A gimbal reports the orientation {given_matrix(p)} for Z-Y-X Euler angles "
             "($R = R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$, $\\beta \\in [-\\pi/2, \\pi/2]$). Find the middle angle "
             "$\\beta$ in radians. Is the gimbal locked (are two gimbal axes aligned)?")
 
 
-def detect_solution(p):
+def detect_solution(p: Params) -> Answer:
     return -math.asin(max(-1.0, min(1.0, lock_matrix(p)[2, 0])))
 
 
-def detect_solution_text(p):
+def detect_solution_text(p: Params) -> str:
     beta = detect_solution(p)
     locked = abs(abs(beta) - math.pi / 2) < 1e-9
     verdict = ("so $\\cos\\beta = 0$: the first and third axes are aligned, the gimbal is **locked**"
@@ -54,7 +59,7 @@ def detect_solution_text(p):
             f"{verdict}.")
 
 
-def detect_mistakes(p):
+def detect_mistakes(p: Params) -> list[Mistake]:
     return [d.mistake("sign", "Sign slip: r31 = -sin β, so β = -arcsin(r31).", -detect_solution(p))]
 
 
@@ -66,22 +71,22 @@ register(Exercise(
 
 # -- the combination that survives -----------------------------------------------------------------
 
-def combination_name(p) -> str:
+def combination_name(p: Params) -> str:
     return "\\alpha - \\gamma" if p["angles"][1] > 0 else "\\alpha + \\gamma"
 
 
-def combo_statement(p):
+def combo_statement(p: Params) -> str:
     return (f"At gimbal lock the Z-Y-X matrix {given_matrix(p)} ($R = R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$, here "
             f"$\\beta = {deg(p['angles'][1])}$) fixes only one "
             f"combination of the outer angles. Find ${combination_name(p)}$ in radians (modulo $2\\pi$).")
 
 
-def combo_solution(p):
+def combo_solution(p: Params) -> Answer:
     a, beta, c = p["angles"]
     return math.remainder(a - c if beta > 0 else a + c, 2 * math.pi)
 
 
-def combo_solution_text(p):
+def combo_solution_text(p: Params) -> str:
     a, beta, c = p["angles"]
     if beta > 0:
         form = ("R = \\begin{bmatrix} 0 & -\\sin(\\alpha-\\gamma) & \\cos(\\alpha-\\gamma) \\\\ 0 & \\cos(\\alpha-\\gamma) & "
@@ -94,7 +99,7 @@ def combo_solution_text(p):
     return f"With $\\beta = {deg(beta)}$: $$ {form} $$ so ${read} = {num(combo_solution(p))}$."
 
 
-def combo_mistakes(p):
+def combo_mistakes(p: Params) -> list[Mistake]:
     slip = ("γ - α instead of α - γ = atan2(r23, r22)" if p["angles"][1] > 0
             else "-(α + γ) instead of α + γ = atan2(-r23, r22)")
     return [d.mistake("sign", f"Sign slip: you have the negative of the combination, {slip}.", -combo_solution(p))]
@@ -108,18 +113,18 @@ register(Exercise(
 
 # -- Euler angles at the lock --------------------------------------------------------------------------
 
-def at_lock_statement(p):
+def at_lock_statement(p: Params) -> str:
     return (f"Find Z-Y-X Euler angles $(\\alpha, \\beta, \\gamma)$ in radians (intrinsic: "
             f"$R = R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$) for {given_matrix(p)} "
             "The matrix is at gimbal lock, so infinitely many triples work; any of them is accepted.")
 
 
-def at_lock_solution(p):
+def at_lock_solution(p: Params) -> Answer:
     a, beta, c = p["angles"]
     return [combo_solution(p), beta, 0.0]
 
 
-def at_lock_solution_text(p):
+def at_lock_solution_text(p: Params) -> str:
     a, beta, c = at_lock_solution(p)
     return (f"$\\beta = -\\arcsin r_{{31}} = {num(beta)}$. Only ${combination_name(p)} = {num(a)}$ is determined; "
             f"choose $\\gamma = 0$, then $\\alpha = {num(a)}$. Any other split of the combination is as good.")
@@ -137,12 +142,12 @@ register(Exercise(
 ENTRIES = [(0, 1), (0, 2), (1, 1), (1, 2)]
 
 
-def sym_params(rng, seed):
+def sym_params(rng: np.random.Generator, seed: int) -> Params:
     return {"entry": list(ENTRIES[0 if seed == 0 else int(rng.integers(len(ENTRIES)))]),
             "beta_sign": 1 if seed == 0 else int(rng.choice([-1, 1]))}
 
 
-def sym_matrix(p):
+def sym_matrix(p: Params) -> Any:  # a sympy Matrix
     import sympy
 
     a, c = sympy.symbols("a c", real=True)
@@ -153,7 +158,7 @@ def sym_matrix(p):
     return rz * ry * rx
 
 
-def sym_statement(p):
+def sym_statement(p: Params) -> str:
     i, j = p["entry"]
     sign = "" if p["beta_sign"] > 0 else "-"
     return (f"Let $R = R_z(a)\\,R_y(\\beta)\\,R_x(c)$ with $\\beta = {sign}\\pi/2$. Derive the entry "
@@ -161,14 +166,14 @@ def sym_statement(p):
             "Type it with `a`, `c`, `sin`, `cos`, e.g. `cos(a) + sin(c)`.")
 
 
-def sym_solution(p):
+def sym_solution(p: Params) -> Answer:
     import sympy
 
     i, j = p["entry"]
     return str(sympy.simplify(sympy.trigsimp(sym_matrix(p)[i, j])))
 
 
-def sym_solution_text(p):
+def sym_solution_text(p: Params) -> str:
     import sympy
 
     i, j = p["entry"]
@@ -177,7 +182,7 @@ def sym_solution_text(p):
             f"identities turn into ${sympy.latex(sympy.sympify(sym_solution(p)))}$.")
 
 
-def sym_mistakes(p):
+def sym_mistakes(p: Params) -> list[Mistake]:
     return [d.mistake("sign", "The sign is wrong: check the sign of sin(β) = ±1 in R_y and of the -sin in R_z.",
                       f"-({sym_solution(p)})")]
 

@@ -4,16 +4,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .bank_axis_angle import random_direction
 from .registry import Exercise, register
 from .text import deg, num, quat
 
 
-def pair(rng, seed):
+def pair(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"q0": [1.0, 0.0, 0.0, 0.0], "q1": rl.axis_angle_to_quat([0, 0, 1], math.radians(120)).tolist(), "t": 0.25}
     while True:  # orientations far enough apart that slerp, lerp and the long way differ visibly
@@ -26,7 +28,7 @@ def pair(rng, seed):
     return {"q0": q0.tolist(), "q1": q1.tolist(), "t": float(rng.choice([0.2, 0.25, 0.3, 0.7, 0.75, 0.8]))}
 
 
-def naive_slerp(q0, q1, t):
+def naive_slerp(q0: ArrayLike, q1: ArrayLike, t: float) -> NDArray[np.float64]:
     """The slerp formula without the shortest-path sign flip."""
     q0, q1 = np.asarray(q0), np.asarray(q1)
     omega = math.acos(max(-1.0, min(1.0, float(q0 @ q1))))
@@ -35,16 +37,16 @@ def naive_slerp(q0, q1, t):
 
 # -- slerp ------------------------------------------------------------------------------------------------
 
-def sl_statement(p):
+def sl_statement(p: Params) -> str:
     return (f"Interpolate between the orientations $q_0 = {quat(p['q0'])}$ and $q_1 = {quat(p['q1'])}$ with slerp "
             f"along the shortest path. Give $\\operatorname{{slerp}}(q_0, q_1, t)$ for $t = {num(p['t'])}$.")
 
 
-def sl_solution(p):
+def sl_solution(p: Params) -> Answer:
     return rl.slerp(p["q0"], p["q1"], p["t"])
 
 
-def sl_solution_text(p):
+def sl_solution_text(p: Params) -> str:
     dot = float(np.dot(p["q0"], p["q1"]))
     flip = (" It is negative, so replace $q_1$ by $-q_1$ (the same orientation) to take the short way."
             if dot < 0 else "")
@@ -54,7 +56,7 @@ def sl_solution_text(p):
             f"{quat(sl_solution(p))}$.")
 
 
-def sl_mistakes(p):
+def sl_mistakes(p: Params) -> list[Mistake]:
     q0, q1, t = np.asarray(p["q0"]), np.asarray(p["q1"]), p["t"]
     far = q1 if q0 @ q1 < 0 else -q1
     why = ("here q0·q1 < 0, so use -q1 (the same orientation)" if q0 @ q1 < 0
@@ -75,22 +77,22 @@ register(Exercise(
 
 # -- the angle between two orientations ---------------------------------------------------------------
 
-def an_statement(p):
+def an_statement(p: Params) -> str:
     return (f"By how much (in radians) must one turn to get from orientation $q_0 = {quat(p['q0'])}$ to "
             f"$q_1 = {quat(p['q1'])}$ along the shortest path? (This is the total angle slerp sweeps.)")
 
 
-def an_solution(p):
+def an_solution(p: Params) -> Answer:
     return float(rl.quat_distance(p["q0"], p["q1"]))
 
 
-def an_solution_text(p):
+def an_solution_text(p: Params) -> str:
     dot = float(np.dot(p["q0"], p["q1"]))
     return (f"The relative rotation is $q_0^* q_1$, whose scalar part is $q_0\\cdot q_1 = {num(dot)}$. Its angle is "
             f"$2\\arccos|q_0\\cdot q_1| = {num(an_solution(p))}$ ($= {deg(an_solution(p))}$).")
 
 
-def an_mistakes(p):
+def an_mistakes(p: Params) -> list[Mistake]:
     dot = float(np.dot(p["q0"], p["q1"]))
     mistakes = [d.half_angle(math.acos(min(1.0, abs(dot))), "That is half the angle: a quaternion holds θ/2, so the "
                                                           "angle between orientations is 2 arccos|q0·q1|.")]
@@ -108,21 +110,21 @@ register(Exercise(
 
 # -- derive the scalar part of slerp from the identity ---------------------------------------------
 
-def sy_params(rng, seed):
+def sy_params(rng: np.random.Generator, seed: int) -> Params:
     return {"axis": [0.0, 0.0, 1.0] if seed == 0 else random_direction(rng)}
 
 
-def sy_statement(p):
+def sy_statement(p: Params) -> str:
     return ("Let $q_0 = 1$ and $q_1 = [\\cos(\\varphi/2), \\sin(\\varphi/2)\\,\\hat n]$, a rotation by $\\varphi$ about a unit "
             "axis $\\hat n$. Simplify the **scalar part** of $\\operatorname{slerp}(q_0, q_1, t)$ as an expression in `t` and "
             "`phi` ($0 < \\varphi < \\pi$).")
 
 
-def sy_solution(p):
+def sy_solution(p: Params) -> Answer:
     return "cos(t*phi/2)"
 
 
-def sy_solution_text(p):
+def sy_solution_text(p: Params) -> str:
     return ("Here $\\Omega = \\varphi/2$, and the scalar part is "
             "$\\frac{\\sin((1-t)\\Omega) + \\sin(t\\Omega)\\cos\\Omega}{\\sin\\Omega} = \\cos(t\\Omega) = \\cos(t\\varphi/2)$: "
             "slerp rotates by $t\\varphi$ at constant speed.")
@@ -140,7 +142,7 @@ register(Exercise(
 
 # -- Euler-angle interpolation is not slerp ------------------------------------------------------------
 
-def ev_params(rng, seed):
+def ev_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"angles": [math.radians(90), math.radians(60), math.radians(90)]}
     while True:  # a total turn below 150 degrees, so that "halfway" along the short way is clear
@@ -149,14 +151,14 @@ def ev_params(rng, seed):
             return {"angles": angles}
 
 
-def ev_midpoints(p):
+def ev_midpoints(p: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     halfway_euler = rl.euler_to_matrix(np.asarray(p["angles"]) / 2, "ZYX")
     target = rl.euler_to_matrix(p["angles"], "ZYX")
     halfway_slerp = rl.quat_to_matrix(rl.slerp([1.0, 0.0, 0.0, 0.0], rl.matrix_to_quat(target), 0.5))
     return halfway_euler, halfway_slerp
 
 
-def ev_statement(p):
+def ev_statement(p: Params) -> str:
     a, b, c = p["angles"]
     return ("A body turns from the identity to the Z-Y-X Euler angles "
             f"$(\\alpha, \\beta, \\gamma) = ({deg(a)}, {deg(b)}, {deg(c)})$ (intrinsic: "
@@ -166,11 +168,11 @@ def ev_statement(p):
             "(radians) do the two halfway orientations differ?")
 
 
-def ev_solution(p):
+def ev_solution(p: Params) -> Answer:
     return float(rl.geodesic_distance(*ev_midpoints(p)))
 
 
-def ev_solution_text(p):
+def ev_solution_text(p: Params) -> str:
     return ("Build both halfway matrices (rotlib: `euler_to_matrix(angles / 2, \"ZYX\")` and "
             "`quat_to_matrix(slerp([1, 0, 0, 0], matrix_to_quat(R), 0.5))`) and take the angle of $R_1^{\\mathsf T} R_2$: "
             f"${num(ev_solution(p))}$ rad ($= {deg(ev_solution(p))}$). The Euler path is not the shortest one.")

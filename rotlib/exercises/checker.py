@@ -9,10 +9,14 @@ from __future__ import annotations
 import numbers
 import signal
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from types import FrameType
+from typing import Any
 
 import numpy as np
 
+from ._typing import Spec, Tree
 from .answers import judge, describe_shape
 from .parsing import (DECIMAL_COMMA_RE, MAX_ITEMS, UNICODE_MINUS, AnswerError, evaluate_structure, parse_expression,
                       parse_structure, shape_of, to_sympy)
@@ -30,7 +34,7 @@ class CheckResult:
     hint: str | None = None
     exercise: str = ""
     seed: int = 0
-    details: dict = field(default_factory=dict)
+    details: dict[str, Any] = field(default_factory=dict)
 
     def __bool__(self) -> bool:
         return self.correct
@@ -41,12 +45,12 @@ class CheckResult:
         return f"{self.exercise} (variant {self.seed}): {mark}. {self.feedback}{tail}"
 
 
-def type_name(value) -> str:
+def type_name(value: object) -> str:
     kind = type(value)
     return kind.__name__ if kind.__module__ == "builtins" else f"{kind.__module__}.{kind.__name__}"
 
 
-def to_numbers(value, depth: int = 0):
+def to_numbers(value: Any, depth: int = 0) -> Any:
     """A Python answer -> nested lists of floats; AnswerError for anything else."""
     if depth > 4:
         raise AnswerError("The answer is nested too deeply; expected numbers, a list or a matrix.", "shape")
@@ -94,7 +98,7 @@ def to_numbers(value, depth: int = 0):
     raise AnswerError(f"A {type_name(value)} cannot be read as an answer; expected numbers{hint}.", "type")
 
 
-def commas_as_points_fit(text: str, spec: dict) -> bool:
+def commas_as_points_fit(text: str, spec: Spec) -> bool:
     """Would reading each digit,digit comma as a decimal point give the expected shape? (Only then say so.)"""
     if not DECIMAL_COMMA_RE.search(text):
         return False
@@ -105,7 +109,7 @@ def commas_as_points_fit(text: str, spec: dict) -> bool:
     return list(shape_of(value)) == list(spec["shape"])
 
 
-def read_text(text: str, spec: dict):
+def read_text(text: str, spec: Spec) -> Any:
     if spec["kind"] == "symbolic":
         return parse_expression(text, spec["symbols"])
     value = evaluate_structure(parse_structure(text))
@@ -115,7 +119,7 @@ def read_text(text: str, spec: dict):
     return value
 
 
-def read_answer(answer, spec: dict):
+def read_answer(answer: Any, spec: Spec) -> Any:
     """Any student answer -> judge input; AnswerError with a clear message otherwise."""
     if answer is None or answer is Ellipsis:
         raise AnswerError(f"No answer yet: replace None with {spec['expect']}.", "empty")
@@ -138,7 +142,7 @@ def read_answer(answer, spec: dict):
 UNICODE_MINUS_NOTE = f" (The sign '{UNICODE_MINUS}' was read as a minus, '-'.)"
 
 
-def check_spec(spec: dict, answer) -> CheckResult:
+def check_spec(spec: Spec, answer: Any) -> CheckResult:
     """Verdict for one spec; catches everything, so a hostile answer gets feedback, never an exception."""
     meta = {"exercise": spec.get("id", ""), "seed": spec.get("seed", 0)}
     try:
@@ -163,7 +167,7 @@ class _Timeout(BaseException):
     """Raised by the alarm; a BaseException so that no ``except Exception`` inside sympy swallows it."""
 
 
-def confirm_symbolic(spec: dict, tree) -> tuple[bool, str]:
+def confirm_symbolic(spec: Spec, tree: Tree) -> tuple[bool, str]:
     """After the values agree: sympy simplify(answer - reference) == 0, bounded in size and time.
 
     Where sympy cannot decide in time the agreement at the sample points stands (and is said so)."""
@@ -178,7 +182,7 @@ def confirm_symbolic(spec: dict, tree) -> tuple[bool, str]:
     if sympy.count_ops(answer) > SYMPY_MAX_OPS:
         return True, "Correct (checked at the test points; the expression is too large for a symbolic check)."
 
-    def decide():
+    def decide() -> bool:
         difference = sympy.simplify(sympy.expand_trig(answer - reference))
         if difference == 0:
             return True
@@ -192,7 +196,7 @@ def confirm_symbolic(spec: dict, tree) -> tuple[bool, str]:
     if threading.current_thread() is not threading.main_thread():  # no alarm outside the main thread
         return True, "Correct (checked at the test points)."
 
-    def alarm(signum, frame):
+    def alarm(signum: int, frame: FrameType | None) -> None:
         raise _Timeout
 
     previous = signal.signal(signal.SIGALRM, alarm)
@@ -209,7 +213,7 @@ def confirm_symbolic(spec: dict, tree) -> tuple[bool, str]:
     return False, "Not correct: your expression agrees at the test points but differs symbolically."
 
 
-def input_help(shape, kind: str, symbols=()) -> str:
+def input_help(shape: Sequence[int], kind: str, symbols: Sequence[str] = ()) -> str:
     """One line for the answer box: what to type (the grammar of parsing.py, in examples)."""
     if kind == "symbolic":
         names = ", ".join(symbols)
@@ -223,7 +227,7 @@ def input_help(shape, kind: str, symbols=()) -> str:
     return f"One number. {numbers}"
 
 
-def expected_text(shape, kind: str) -> str:
+def expected_text(shape: Sequence[int], kind: str) -> str:
     """The 'expected ...' phrase of a spec."""
     if kind == "symbolic":
         return "an expression"

@@ -34,7 +34,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable, Mapping
 from fractions import Fraction
+from typing import Any
+
+from ._typing import Tree
+
+#: ``(type, value, position)`` with type 'num', 'name', 'op' or 'end'.
+Token = tuple[str, Any, int]
 
 MAX_TEXT = 2000
 MAX_DEPTH = 40
@@ -83,9 +90,9 @@ def normalize_text(text: str) -> str:
     return text
 
 
-def tokenize(text: str, symbols=()) -> list[tuple[str, object, int]]:
+def tokenize(text: str, symbols: Iterable[str] = ()) -> list[Token]:
     """Tokens ``(type, value, position)``; type is 'num', 'name', 'op' or 'end'."""
-    tokens = []
+    tokens: list[Token] = []
     i, n = 0, len(text)
     while i < n:
         ch = text[i]
@@ -105,7 +112,7 @@ def tokenize(text: str, symbols=()) -> list[tuple[str, object, int]]:
                     if glued != "deg":
                         raise AnswerError(f"Write a '*' for a product: {quote(literal + '*' + glued)}, not {quote(literal + glued)}.")
                 else:
-                    bad = re.match(r"[0-9A-Za-z_.]+", text[i:]).group(0)
+                    bad = re.match(r"[0-9A-Za-z_.]+", text[i:]).group(0)  # type: ignore[union-attr]  # a number starts at i
                     raise AnswerError(f"{quote(bad)} is not a number: use digits, one decimal point and an exponent such as 1e-3.")
             value = float(literal)
             if math.isinf(value):
@@ -135,7 +142,7 @@ class Parser:
     """Recursive descent over the tokens; builds tuples ``('num', x) ('sym', s) ('neg', a) ('add', a, b)``
     ``('sub', a, b) ('mul', a, b) ('div', a, b) ('pow', a, b) ('fn', name, a) ('deg', a)``."""
 
-    def __init__(self, text: str, symbols=(), numbers_only=False):
+    def __init__(self, text: str, symbols: Iterable[str] = (), numbers_only: bool = False) -> None:
         self.symbols = tuple(symbols)
         self.numbers_only = numbers_only  # a numeric answer: a space between numbers is a missing comma
         self.tokens = tokenize(text, self.symbols)
@@ -143,40 +150,40 @@ class Parser:
         self.depth = 0
         self.nodes = 0
 
-    def peek(self):
+    def peek(self) -> Token:
         return self.tokens[self.pos]
 
-    def take(self):
+    def take(self) -> Token:
         token = self.tokens[self.pos]
         self.pos += 1
         return token
 
-    def is_op(self, *ops) -> bool:
+    def is_op(self, *ops: str) -> bool:
         kind, value, _ = self.peek()
         return kind == "op" and value in ops
 
-    def expect(self, op: str):
+    def expect(self, op: str) -> None:
         if not self.is_op(op):
             raise AnswerError(f"Expected {quote(op)} but found {self.describe(self.peek())}.")
         self.take()
 
     @staticmethod
-    def describe(token) -> str:
+    def describe(token: Token) -> str:
         kind, value, _ = token
         return "the end of the answer" if kind == "end" else quote(value)
 
-    def node(self, *parts):
+    def node(self, *parts: Any) -> Tree:
         self.nodes += 1
         if self.nodes > MAX_NODES:
             raise AnswerError(f"The expression is too long (more than {MAX_NODES} parts).")
         return parts
 
-    def enter(self):
+    def enter(self) -> None:
         self.depth += 1
         if self.depth > MAX_DEPTH:
             raise AnswerError(f"The expression is nested too deeply (more than {MAX_DEPTH} levels).")
 
-    def expr(self):
+    def expr(self) -> Tree:
         self.enter()
         left = self.term()
         while self.is_op("+", "-"):
@@ -185,14 +192,14 @@ class Parser:
         self.depth -= 1
         return left
 
-    def term(self):
+    def term(self) -> Tree:
         left = self.unary()
         while self.is_op("*", "/"):
             op = self.take()[1]
             left = self.node("mul" if op == "*" else "div", left, self.unary())
         return left
 
-    def unary(self):
+    def unary(self) -> Tree:
         if self.is_op("+", "-"):
             op = self.take()[1]
             self.enter()
@@ -201,7 +208,7 @@ class Parser:
             return operand if op == "+" else self.node("neg", operand)
         return self.power()
 
-    def power(self):
+    def power(self) -> Tree:
         base = self.postfix()
         if self.is_op("^"):
             self.take()
@@ -211,7 +218,7 @@ class Parser:
             return self.node("pow", base, exponent)
         return base
 
-    def postfix(self):
+    def postfix(self) -> Tree:
         value = self.atom()
         kind, text, _ = self.peek()
         if (kind == "op" and text == "°") or (kind == "name" and text == "deg"):
@@ -224,7 +231,7 @@ class Parser:
             raise AnswerError(f"Missing operator before {quote(text)}: write '*' for a product.")
         return value
 
-    def atom(self):
+    def atom(self) -> Tree:
         kind, text, _ = self.take()
         if kind == "num":
             return self.node("num", text)
@@ -246,14 +253,14 @@ class Parser:
             return argument
         raise AnswerError(f"Expected a number but found {self.describe((kind, text, 0))}.")
 
-    def list_body(self):
+    def list_body(self) -> Any:
         rows = [self.row()]
         while self.is_op(";"):
             self.take()
             rows.append(self.row())
         return rows[0] if len(rows) == 1 else rows
 
-    def row(self):
+    def row(self) -> list[Any]:
         items = [self.item()]
         while self.is_op(","):
             self.take()
@@ -262,7 +269,7 @@ class Parser:
                 raise AnswerError(f"Too many components (more than {MAX_ITEMS}).", "shape")
         return items
 
-    def item(self):
+    def item(self) -> Any:
         if self.is_op("["):
             self.take()
             self.enter()
@@ -272,12 +279,12 @@ class Parser:
             return body
         return self.expr()
 
-    def finish(self):
+    def finish(self) -> None:
         if self.peek()[0] != "end":
             raise AnswerError(f"Unexpected {self.describe(self.peek())} after the answer.")
 
 
-def parse_expression(text: str, symbols=()):
+def parse_expression(text: str, symbols: Iterable[str] = ()) -> Tree:
     """Text -> expression tree (see the grammar above); raises AnswerError."""
     parser = Parser(normalize_text(text), symbols)
     tree = parser.expr()
@@ -285,7 +292,7 @@ def parse_expression(text: str, symbols=()):
     return tree
 
 
-def parse_structure(text: str):
+def parse_structure(text: str) -> Any:
     """Text -> nested lists of numeric expression trees (a bare tree for a single number)."""
     parser = Parser(normalize_text(text), numbers_only=True)
     body = parser.list_body()
@@ -295,13 +302,13 @@ def parse_structure(text: str):
     return body[0] if len(body) == 1 else body
 
 
-def evaluate(tree, env=None) -> float:
+def evaluate(tree: Tree, env: Mapping[str, float] | None = None) -> float:
     """Value of an expression tree with plain floats; raises AnswerError for a domain error or overflow."""
     kind = tree[0]
     if kind == "num":
         return math.pi if tree[1] == "pi" else float(tree[1])
     if kind == "sym":
-        return float(env[tree[1]])
+        return float(env[tree[1]])  # type: ignore[index]  # 'sym' nodes come only with symbolic answers, and an env
     if kind == "neg":
         return -evaluate(tree[1], env)
     if kind == "deg":
@@ -345,7 +352,7 @@ def apply_function(name: str, x: float) -> float:
     return checked(getattr(math, name)(x))
 
 
-def to_sympy(tree, symbols: dict):
+def to_sympy(tree: Tree, symbols: Mapping[str, Any]) -> Any:
     """Expression tree -> sympy expression, built node by node (exact rationals for decimals)."""
     import sympy
 
@@ -368,7 +375,7 @@ def to_sympy(tree, symbols: dict):
             "div": lambda: a / b, "pow": lambda: a ** b}[kind]()
 
 
-def shape_of(value) -> tuple:
+def shape_of(value: Any) -> tuple[int, ...]:
     """Shape of nested lists; raises AnswerError for ragged rows."""
     if not isinstance(value, list):
         return ()
@@ -380,7 +387,7 @@ def shape_of(value) -> tuple:
     return (len(value),) + shapes[0]
 
 
-def evaluate_structure(value):
+def evaluate_structure(value: Any) -> Any:
     if isinstance(value, list):
         return [evaluate_structure(item) for item in value]
     return evaluate(value)

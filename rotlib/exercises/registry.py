@@ -12,10 +12,11 @@ import copy
 import difflib
 import functools
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
+from ._typing import Answer, Mistake, Params, Spec
 from .answers import DEFAULTS
 from .checker import expected_text, input_help
 from .diagnostics import with_defaults
@@ -34,14 +35,14 @@ class Exercise:
     title: str
     skill: str
     kind: str
-    params: Callable
-    statement: Callable
-    solution: Callable
-    solution_text: Callable
-    mistakes: Callable = lambda p: []
-    extra: Callable = lambda p: {}
-    shape: tuple = ()
-    tolerances: dict = field(default_factory=dict)
+    params: Callable[[np.random.Generator, int], Params]
+    statement: Callable[[Params], str]
+    solution: Callable[[Params], Answer]
+    solution_text: Callable[[Params], str]
+    mistakes: Callable[[Params], list[Mistake]] = lambda p: []
+    extra: Callable[[Params], dict[str, Any]] = lambda p: {}
+    shape: tuple[int, ...] = ()
+    tolerances: dict[str, float] = field(default_factory=dict)
     randomized: bool = True
     answer_help: str = ""
 
@@ -60,7 +61,7 @@ def register(exercise: Exercise) -> Exercise:
     return exercise
 
 
-def get(exercise_id) -> Exercise:
+def get(exercise_id: object) -> Exercise:
     if not isinstance(exercise_id, str) or exercise_id not in BANK:
         close = difflib.get_close_matches(str(exercise_id), list(BANK), n=3, cutoff=0.5)
         suggestion = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
@@ -68,7 +69,7 @@ def get(exercise_id) -> Exercise:
     return BANK[exercise_id]
 
 
-def seed_of(exercise: Exercise, seed) -> int:
+def seed_of(exercise: Exercise, seed: object) -> int:
     if seed is None:
         return 0
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -77,17 +78,17 @@ def seed_of(exercise: Exercise, seed) -> int:
 
 
 @functools.lru_cache(maxsize=None)
-def _params(exercise_id: str, seed: int) -> dict:
+def _params(exercise_id: str, seed: int) -> Params:
     exercise = BANK[exercise_id]
     return exercise.params(np.random.default_rng(seed), seed)
 
 
-def params_of(exercise_id: str, seed=None) -> dict:
+def params_of(exercise_id: str, seed: int | None = None) -> Params:
     exercise = get(exercise_id)
     return copy.deepcopy(_params(exercise_id, seed_of(exercise, seed)))
 
 
-def jsonable(value):
+def jsonable(value: Any) -> Any:
     if isinstance(value, (np.ndarray, np.generic)):
         return value.tolist()
     if isinstance(value, (list, tuple)):
@@ -98,11 +99,11 @@ def jsonable(value):
 
 
 @functools.lru_cache(maxsize=None)
-def _spec(exercise_id: str, seed: int) -> dict:
+def _spec(exercise_id: str, seed: int) -> Spec:
     exercise = BANK[exercise_id]
     p = _params(exercise_id, seed)
     kind = exercise.kind
-    spec = {"id": exercise.id, "seed": seed, "kind": kind, "shape": list(exercise.shape)}
+    spec: Spec = {"id": exercise.id, "seed": seed, "kind": kind, "shape": list(exercise.shape)}
     spec.update(DEFAULTS[kind])
     spec.update(exercise.tolerances)
     spec.update(jsonable(exercise.extra(p)))
@@ -123,13 +124,13 @@ def _spec(exercise_id: str, seed: int) -> dict:
     return spec
 
 
-def symbolic_samples(spec: dict, reference: str, mistakes: list, seed: int) -> dict:
+def symbolic_samples(spec: Spec, reference: str, mistakes: list[Mistake], seed: int) -> dict[str, Any]:
     """Sample points (seeded) and the reference's and each mistake's values there."""
     rng = np.random.default_rng(10_000 + seed)
     low, high = spec.get("domain", [0.2, 1.3])
     points = rng.uniform(low, high, size=(SYMBOLIC_POINTS, len(spec["symbols"]))).round(6).tolist()
 
-    def values(text):
+    def values(text: str) -> list[float]:
         tree = parse_expression(text, spec["symbols"])
         return [evaluate(tree, dict(zip(spec["symbols"], point))) for point in points]
 
@@ -138,6 +139,6 @@ def symbolic_samples(spec: dict, reference: str, mistakes: list, seed: int) -> d
     return {"points": points, "values": values(reference)}
 
 
-def spec_of(exercise_id: str, seed=None) -> dict:
+def spec_of(exercise_id: str, seed: int | None = None) -> Spec:
     exercise = get(exercise_id)
     return copy.deepcopy(_spec(exercise_id, seed_of(exercise, seed)))
