@@ -183,11 +183,18 @@ def notebook_code(bank, exercise_id: str) -> str:
 
 
 def wheel_path() -> str:
-    """Site path of the rotlib wheel that tools/build_notebooks.py builds (name from pyproject.toml)."""
+    """Site path of the rotlib wheel that tools/build_notebooks.py builds, named with ``rotlib.__version__``.
+
+    (pyproject.toml takes the version from ``rotlib/__init__.py``; it is read here without importing rotlib.)
+    """
+    import ast
     import tomllib
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    return f"_downloads/{project['name']}-{project['version']}-py3-none-any.whl"
+    module = ast.parse((ROOT / "rotlib" / "__init__.py").read_text())
+    version = next(node.value.value for node in module.body if isinstance(node, ast.Assign)
+                   and any(getattr(t, "id", None) == "__version__" for t in node.targets))
+    return f"_downloads/{project['name']}-{version}-py3-none-any.whl"
 
 
 def chapter_stem(docname: str) -> str | None:

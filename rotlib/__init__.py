@@ -43,6 +43,9 @@ from .quaternion import (
 )
 from . import verify
 
+#: The version of rotlib (also the wheel's: pyproject.toml reads it from here). See CHANGELOG.md.
+__version__ = "0.2.0"
+
 __all__ = [
     "AXIS_AT_ZERO_ANGLE",
     "GimbalLockWarning",
