@@ -48,6 +48,7 @@ latex:
 sphinx:
   local_extensions:
     rotlib_book: _ext
+    rotlib_api: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise
@@ -59,7 +60,12 @@ sphinx:
     # page may point outside the site). Keep this list in step with jupyter_book.config.get_default_sphinx_config.
     extensions: [sphinx_togglebutton, sphinx_copybutton, myst_nb, jupyter_book, sphinx_comments, sphinx_external_toc,
                  sphinx.ext.intersphinx, sphinx_design, sphinx_book_theme, sphinx_proof, sphinx_exercise,
-                 rotlib_book]
+                 rotlib_book, sphinx.ext.autodoc, rotlib_api]
+    # The Reference part (_ext/rotlib_api.py): signatures with the type hints as written (ArrayLike, NDArray[...]).
+    autodoc_typehints: signature
+    autodoc_typehints_format: short
+    autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray}
+    autodoc_member_order: bysource
     # MathJax is self-hosted: _ext/rotlib_book.py copies it into <site>/_static/mathjax after the build
     # (it is kept out of _static/ because Jupyter Book adds every .js file there to every page).
     mathjax_path: mathjax/tex-chtml-full.js

@@ -19,3 +19,8 @@ parts:
   - caption: Interpolation and summary
     chapters:
       - file: chapters/interpolation
+  - caption: Reference
+    chapters:
+      - file: reference/index
+      - file: reference/conversions
+      - glob: reference/api/*

@@ -27,7 +27,8 @@ from site_browser import CHROMIUM, launch, serve, wait_for_math  # noqa: E402,F4
 
 def chapter_stems() -> list[str]:
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    files = [toc["root"]] + [c["file"] for part in toc.get("parts", []) for c in part.get("chapters", [])]
+    files = [toc["root"]] + [c["file"] for part in toc.get("parts", []) for c in part.get("chapters", [])
+                             if str(c.get("file", "")).startswith("chapters/")]  # not the Reference part
     return [Path(name).name for name in files]
 
 

@@ -59,7 +59,8 @@ def chapter_files() -> list[Path]:
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     files = [toc["root"]]
     for part in toc.get("parts", []):
-        files += [chapter["file"] for chapter in part.get("chapters", [])]
+        files += [chapter["file"] for chapter in part.get("chapters", [])
+                  if str(chapter.get("file", "")).startswith("chapters/")]  # the Reference part has no notebooks
     files += [chapter["file"] for chapter in toc.get("chapters", [])]
     return [ROOT / f"{name}.md" for name in files]
 
