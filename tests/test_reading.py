@@ -1,0 +1,174 @@
+"""Math first, code on demand: the one code-visibility rule of docs GUIDE, checked for every chapter.
+
+* Setup/import cells are removed from the page (`remove-cell`): no visible code on a page imports anything.
+* Verification cells (asserts, rotlib.verify checks) are collapsed (`hide-input`) or removed: no visible code
+  on a page asserts or verifies; the cell's output (the verdict, the sympy result) stays on the page.
+* The downloaded notebook keeps every code cell of the chapter, removed and collapsed ones included, in order.
+
+The source-level tests read the chapters' MyST files (fast); the page-level tests read the built site's HTML
+(what a reader gets; `book` marker, the site is built once per session).
+"""
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import jupytext
+import nbformat
+import pytest
+from bs4 import BeautifulSoup
+
+from conftest import ROOT, chapter_stems
+
+sys.path.insert(0, str(ROOT / "tools"))
+import build_notebooks  # noqa: E402
+
+IMPORT_LINE = re.compile(r"^\s*(?:import\s+\w|from\s+[\w.]+\s+import\s)", re.M)
+VERIFICATION_LINE = re.compile(r"^\s*assert\b|\bverify\.against\(|\.assert_close\(", re.M)
+HIDDEN_INPUT_TAGS = {"remove-cell", "remove-input", "hide-input", "hide-cell"}
+REMOVED_TAGS = {"remove-cell", "remove-input"}
+
+# Chapters whose reading pass is done on another branch: xfail here until it is merged (then drop this).
+OTHER_BRANCH = {stem: "read1" for stem in ("intro", "conventions", "rotation_matrices", "euler_angles",
+                                           "gimbal_lock", "complex_numbers")}
+
+
+def stems_with_marks() -> list:
+    return [pytest.param(stem, marks=pytest.mark.xfail(
+                reason=f"{stem}: code visibility is done on branch {OTHER_BRANCH[stem]}; passes once merged",
+                strict=False))
+            if stem in OTHER_BRANCH else stem
+            for stem in chapter_stems()]
+
+
+STEMS = stems_with_marks()
+
+
+def code_cells(stem: str) -> list:
+    notebook = jupytext.read(ROOT / "chapters" / f"{stem}.md", fmt="md:myst")
+    return [cell for cell in notebook.cells if cell.cell_type == "code"]
+
+
+def tags(cell) -> set[str]:
+    return set(cell.metadata.get("tags", []))
+
+
+def first_line(source: str, pattern: re.Pattern) -> str:
+    match = pattern.search(source)
+    return source[source.rfind("\n", 0, match.start()) + 1:source.find("\n", match.start())].strip() if match else ""
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The rule on the chapter sources
+
+
+def test_the_patterns_recognise_setup_and_verification_code():
+    """The two patterns the tests below rely on, on code that must and must not match."""
+    assert IMPORT_LINE.search("x = 1\nimport numpy as np\n")
+    assert IMPORT_LINE.search("    from rotlib.plot import BLUE, finish\n")
+    assert not IMPORT_LINE.search("important = 1\n# we import nothing\nfrom_here = 2\n")
+    assert VERIFICATION_LINE.search("y = 2\nassert y == 2\n")
+    assert VERIFICATION_LINE.search("print(verify.against(expr, (t,), f).assert_close(1e-12))\n")
+    assert not VERIFICATION_LINE.search("asserted = 1\nprint('assert nothing')\n")
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_setup_cells_are_removed_from_the_page(stem):
+    """A cell that imports is setup (`remove-cell`) or figure/verification code (collapsed), never shown."""
+    shown = [first_line(cell.source, IMPORT_LINE) for cell in code_cells(stem)
+             if IMPORT_LINE.search(cell.source) and not tags(cell) & HIDDEN_INPUT_TAGS]
+    assert shown == [], f"{stem}: code cells that import but are shown on the page: {shown}"
+    first = code_cells(stem)[:1]
+    if first and IMPORT_LINE.search(first[0].source):
+        assert tags(first[0]) & REMOVED_TAGS, f"{stem}: the setup cell is collapsed, not removed (remove-cell)"
+
+
+@pytest.mark.parametrize("stem", STEMS)
+def test_verification_cells_are_collapsed_or_removed(stem):
+    shown = [first_line(cell.source, VERIFICATION_LINE) for cell in code_cells(stem)
+             if VERIFICATION_LINE.search(cell.source) and not tags(cell) & HIDDEN_INPUT_TAGS]
+    assert shown == [], f"{stem}: verification code shown on the page: {shown}"
+
+
+@pytest.fixture(scope="module")
+def notebook_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("reading-notebooks")
+    build_notebooks.export_notebooks(out)
+    return out
+
+
+@pytest.mark.parametrize("stem", chapter_stems())
+def test_downloaded_notebook_keeps_every_cell(stem, notebook_dir):
+    """Every code cell of the chapter, whatever its tags, is in the notebook, in the chapter's order."""
+    notebook = nbformat.read(notebook_dir / f"{stem}.ipynb", as_version=4)
+    exported = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
+    position = 0
+    for cell in code_cells(stem):
+        assert cell.source in exported[position:], (
+            f"{stem}: a code cell (tags {sorted(tags(cell))}) is missing from the notebook or out of order: "
+            f"{cell.source[:80]!r}")
+        position = exported.index(cell.source, position) + 1
+    removed = [cell for cell in code_cells(stem) if tags(cell) & REMOVED_TAGS]
+    for cell in removed:
+        assert cell.source in exported
+    assert all("tags" not in cell.metadata for cell in notebook.cells)  # clean: the tags are page-only
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The rule on the built pages
+
+
+def visible_code_boxes(html: str) -> list[str]:
+    """The text of every code box a reader sees on load: not in a cell output, not in a closed <details>."""
+    soup = BeautifulSoup(html, "html.parser")
+    article = soup.select_one("article.bd-article") or soup
+    texts = []
+    for pre in article.select("div.highlight pre"):
+        if pre.find_parent(class_=("cell_output", "output")):
+            continue
+        if any(not details.has_attr("open") for details in pre.find_parents("details")):
+            continue
+        if pre.find_parent(attrs={"hidden": True}):
+            continue
+        texts.append(pre.get_text())
+    return texts
+
+
+def test_visible_code_boxes_skips_collapsed_and_output_code():
+    html = """<article class="bd-article">
+      <div class="cell"><div class="cell_input"><div class="highlight"><pre>x = 1</pre></div></div>
+        <div class="cell_output"><div class="highlight"><pre>import printed</pre></div></div></div>
+      <details class="hide above-input"><summary>Show</summary>
+        <div class="cell_input"><div class="highlight"><pre>assert x == 1</pre></div></div></details>
+      <details open><div class="highlight"><pre>y = 2</pre></div></details>
+    </article>"""
+    assert visible_code_boxes(html) == ["x = 1", "y = 2"]
+
+
+@pytest.mark.book
+@pytest.mark.parametrize("stem", STEMS)
+def test_page_shows_no_setup_or_verification_code(built_book, stem):
+    html = (built_book.site / "chapters" / f"{stem}.html").read_text()
+    shown = visible_code_boxes(html)
+    imports = [first_line(text, IMPORT_LINE) for text in shown if IMPORT_LINE.search(text)]
+    checks = [first_line(text, VERIFICATION_LINE) for text in shown if VERIFICATION_LINE.search(text)]
+    assert imports == [], f"{stem}: import lines visible on the page: {imports}"
+    assert checks == [], f"{stem}: verification lines visible on the page: {checks}"
+
+
+@pytest.mark.book
+@pytest.mark.parametrize("stem", STEMS)
+def test_collapsed_cells_keep_their_output_on_the_page(built_book, stem):
+    """hide-input collapses the code only: every such cell that prints or draws still shows it."""
+    soup = BeautifulSoup((built_book.site / "chapters" / f"{stem}.html").read_text(), "html.parser")
+    collapsed = soup.select("div.cell.tag_hide-input")
+    sources = [cell for cell in code_cells(stem) if "hide-input" in tags(cell)]
+    assert len(collapsed) == len(sources), f"{stem}: {len(collapsed)} collapsed cells on the page, {len(sources)} tagged"
+    for page_cell, source_cell in zip(collapsed, sources):
+        prints = re.search(r"\bprint\(|\bdisplay\(|\bfinish\(|\.show\(", source_cell.source)
+        output = page_cell.select_one("div.cell_output")
+        if prints:
+            assert output is not None and (output.get_text(strip=True) or output.select("img")), (
+                f"{stem}: a collapsed cell lost its output: {source_cell.source[:80]!r}")
+            assert not output.find_parent("details"), f"{stem}: the output of a collapsed cell is collapsed too"
