@@ -299,6 +299,7 @@ def test_page_count_close_to_the_printed_html(built_pdf, built_book, pages, tmp_
     if not book_html.is_file():
         pytest.skip("the printed HTML is not kept next to this site")
     plain = plain_print(book_html, tmp_path / "plain.pdf")
+    print(f"the book: {len(pages)} pages; the printed HTML: {plain} pages")
     assert abs(len(pages) - plain) <= 0.10 * plain, f"the book has {len(pages)} pages, the printed HTML {plain}"
 
 

@@ -67,6 +67,10 @@ PRINT_CSS = """
   /* long code lines wrap at spaces; a word is split only when it is longer than the whole line */
   pre { white-space: pre-wrap !important; overflow-wrap: break-word !important; word-break: normal !important; }
   .highlight pre { font-size: 0.82em; }
+  .pst-scrollable-table-container { overflow: visible !important; }  /* a wide table is not clipped on paper */
+  table.rotlib-conversions { font-size: 0.7em; table-layout: fixed; width: 100%; }
+  table.rotlib-conversions code, table.rotlib-conversions code span { white-space: normal !important;
+                                                                       overflow-wrap: anywhere !important; }
 
   .rotlib-cover { height: 250mm; display: flex; flex-direction: column; justify-content: center; text-align: center;
                   break-after: page; }
