@@ -158,7 +158,7 @@ def test_page_shows_no_setup_or_verification_code(built_book, stem):
 
 
 @pytest.mark.book
-@pytest.mark.parametrize("stem", STEMS)
+@pytest.mark.parametrize("stem", chapter_stems())
 def test_collapsed_cells_keep_their_output_on_the_page(built_book, stem):
     """hide-input collapses the code only: every such cell that prints or draws still shows it."""
     soup = BeautifulSoup((built_book.site / "chapters" / f"{stem}.html").read_text(), "html.parser")
