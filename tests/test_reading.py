@@ -172,3 +172,33 @@ def test_collapsed_cells_keep_their_output_on_the_page(built_book, stem):
             assert output is not None and (output.get_text(strip=True) or output.select("img")), (
                 f"{stem}: a collapsed cell lost its output: {source_cell.source[:80]!r}")
             assert not output.find_parent("details"), f"{stem}: the output of a collapsed cell is collapsed too"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The measurement of docs/reading.md (tools/measure_reading.py) on a page with known content
+
+
+@pytest.mark.browser
+def test_measure_reading_counts_only_visible_code(chromium):
+    import measure_reading
+
+    page = chromium.new_page(viewport={"width": 1280, "height": 800})
+    page.set_content("""<html><body style="margin:0; font: 16px/24px sans-serif">
+      <article class="bd-article">
+        <div class="cell"><div class="cell_input"><div class="highlight"><pre style="margin:0">import numpy
+x = 1
+y = 2</pre></div></div>
+          <div class="cell_output"><pre>printed output</pre></div></div>
+        <p>One line of prose.</p>
+        <details><summary>Show code</summary>
+          <div class="cell_input"><div class="highlight"><pre>assert x == 1
+assert y == 2</pre></div></div></details>
+        <p style="margin-top: 2000px">Another line far below the first screen.</p>
+        <div class="highlight"><pre>check("id", answer)</pre></div>
+      </article></body></html>""")
+    result = page.evaluate(measure_reading.MEASURE_JS, measure_reading.SCREEN_HEIGHT)
+    page.close()
+    assert (result["cell_code_lines"], result["other_code_lines"]) == (3, 1)
+    assert (result["code_boxes"], result["hidden_code_boxes"]) == (2, 1)
+    assert result["prose_lines"] == 2 and result["output_lines"] == 1
+    assert 3 * 24 <= result["first_screen_code_px"] <= 3 * 24 + 10  # the 3-line cell, not the snippet below
