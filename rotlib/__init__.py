@@ -40,6 +40,7 @@ from .quaternion import (
     quat_to_matrix,
     slerp,
 )
+from .rotvec import matrix_to_rotvec, quat_exp, quat_log, quat_to_rotvec, rotvec_to_matrix, rotvec_to_quat
 from . import verify
 
 __all__ = [
@@ -55,10 +56,13 @@ __all__ = [
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
+    "matrix_to_rotvec",
     "quat_conj",
     "quat_distance",
+    "quat_exp",
     "quat_inv",
     "quat_left_matrix",
+    "quat_log",
     "quat_mul",
     "quat_norm",
     "quat_normalize",
@@ -66,11 +70,14 @@ __all__ = [
     "quat_rotate",
     "quat_to_axis_angle",
     "quat_to_matrix",
+    "quat_to_rotvec",
     "rodrigues",
     "rot_x",
     "rot_y",
     "rot_z",
     "rotation_angle",
+    "rotvec_to_matrix",
+    "rotvec_to_quat",
     "skew",
     "slerp",
     "verify",

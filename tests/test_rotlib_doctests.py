@@ -13,6 +13,7 @@ MODULES = [
     "rotlib.quaternion",
     "rotlib.axis_angle",
     "rotlib.complex2d",
+    "rotlib.rotvec",
     "rotlib.verify",
 ]
 
