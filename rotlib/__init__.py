@@ -13,6 +13,7 @@ when used, ``rotlib.plot`` matplotlib and ``rotlib.exercises`` are imported on f
 
 import importlib
 
+from .angular_velocity import integrate_angular_velocity
 from .axis_angle import (
     AXIS_AT_ZERO_ANGLE,
     axis_angle_to_matrix,
@@ -26,6 +27,7 @@ from .complex2d import complex_rotate
 from .elementary import rot_x, rot_y, rot_z, skew
 from .euler import GimbalLockWarning, euler_to_matrix, matrix_to_euler
 from .matrix import geodesic_distance, is_rotation_matrix, rotation_angle
+from .pose import pose_compose, pose_inv, pose_matrix, transform_points
 from .quaternion import (
     matrix_to_quat,
     quat_conj,
@@ -52,11 +54,15 @@ __all__ = [
     "complex_rotate",
     "euler_to_matrix",
     "geodesic_distance",
+    "integrate_angular_velocity",
     "is_rotation_matrix",
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
     "matrix_to_rotvec",
+    "pose_compose",
+    "pose_inv",
+    "pose_matrix",
     "quat_conj",
     "quat_distance",
     "quat_exp",
@@ -80,6 +86,7 @@ __all__ = [
     "rotvec_to_quat",
     "skew",
     "slerp",
+    "transform_points",
     "verify",
 ]
 

@@ -88,10 +88,11 @@ def rotvec_to_quat(v: ArrayLike) -> FloatArray:
     >>> rotvec_to_quat([0.0, 0.0, 0.0])
     array([1., 0., 0., 0.])
     """
-    v = _validate.vector(v, "rotvec_to_quat", "v")
-    q, sq_norm = _validate.blockwise(_rotvec_to_quat_kernel, [(v, 1)], [(4,), ()])
+    vectors: FloatArray = _validate.vector(v, "rotvec_to_quat", "v")
+    quat: FloatArray
+    quat, sq_norm = _validate.blockwise(_rotvec_to_quat_kernel, [(vectors, 1)], [(4,), ()])
     _check_angle(sq_norm, "rotvec_to_quat", "v")
-    return q
+    return quat
 
 
 def _rotvec_to_matrix_kernel(v: FloatArray, R: FloatArray, sq_norm: FloatArray) -> None:
@@ -123,8 +124,9 @@ def rotvec_to_matrix(v: ArrayLike) -> FloatArray:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
-    v = _validate.vector(v, "rotvec_to_matrix", "v")
-    R, sq_norm = _validate.blockwise(_rotvec_to_matrix_kernel, [(v, 1)], [(3, 3), ()])
+    vectors: FloatArray = _validate.vector(v, "rotvec_to_matrix", "v")
+    R: FloatArray
+    R, sq_norm = _validate.blockwise(_rotvec_to_matrix_kernel, [(vectors, 1)], [(3, 3), ()])
     _check_angle(sq_norm, "rotvec_to_matrix", "v")
     return R
 
@@ -159,8 +161,9 @@ def quat_to_rotvec(q: ArrayLike) -> FloatArray:
     >>> quat_to_rotvec([-h, 0.0, 0.0, -h]).round(12)  # -q: the same rotation
     array([0.        , 0.        , 1.57079633])
     """
-    q = _validate.quaternion(q, "quat_to_rotvec")
-    v, sq_norm = _validate.blockwise(_quat_to_rotvec_kernel, [(q, 1)], [(3,), ()])
+    quats: FloatArray = _validate.quaternion(q, "quat_to_rotvec")
+    v: FloatArray
+    v, sq_norm = _validate.blockwise(_quat_to_rotvec_kernel, [(quats, 1)], [(3,), ()])
     _validate.check_nonzero(sq_norm, "quat_to_rotvec", "q", "quaternion")
     return v
 
@@ -193,8 +196,9 @@ def matrix_to_rotvec(R: ArrayLike) -> FloatArray:
     >>> matrix_to_rotvec(np.diag([-1.0, 1.0, -1.0])).round(12) + 0.0  # half a turn about y
     array([0.        , 3.14159265, 0.        ])
     """
-    R = _validate.rotation_matrix(R, "matrix_to_rotvec")
-    return _validate.blockwise(_matrix_to_rotvec_kernel, [(R, 2)], [(3,)])[0]
+    matrices: FloatArray = _validate.rotation_matrix(R, "matrix_to_rotvec")
+    rotvecs: FloatArray = _validate.blockwise(_matrix_to_rotvec_kernel, [(matrices, 2)], [(3,)])[0]
+    return rotvecs
 
 
 def _quat_exp_kernel(q: FloatArray, out: FloatArray, in_range: FloatArray) -> None:
@@ -227,13 +231,14 @@ def quat_exp(q: ArrayLike) -> FloatArray:
     >>> quat_exp([1.0, 0.0, 0.0, 0.0]).round(12)
     array([2.71828183, 0.        , 0.        , 0.        ])
     """
-    q = _validate.quaternion(q, "quat_exp")
-    out, in_range = _validate.blockwise(_quat_exp_kernel, [(q, 1)], [(4,), ()])
+    quats: FloatArray = _validate.quaternion(q, "quat_exp")
+    out: FloatArray
+    out, in_range = _validate.blockwise(_quat_exp_kernel, [(quats, 1)], [(4,), ()])
     bad = in_range == 0
     if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
         where = f" at batch index {index}" if bad.ndim else ""
-        w, vector = q[index][0], q[index][1:]
+        w, vector = quats[index][0], quats[index][1:]
         raise ValueError(
             f"quat_exp: q = [w, x, y, z] must have w <= 709 (e^w finite) and |(x, y, z)| <= {MAX_ANGLE:g}; "
             f"got w = {w:.6g}, |(x, y, z)| = {np.linalg.norm(vector):.3g}{where}"
@@ -276,7 +281,8 @@ def quat_log(q: ArrayLike) -> FloatArray:
     >>> quat_log([-2.0, 0.0, 0.0, 0.0]).round(12)  # [ln 2, pi i]
     array([0.69314718, 3.14159265, 0.        , 0.        ])
     """
-    q = _validate.quaternion(q, "quat_log")
-    out, sq_norm = _validate.blockwise(_quat_log_kernel, [(q, 1)], [(4,), ()])
+    quats: FloatArray = _validate.quaternion(q, "quat_log")
+    out: FloatArray
+    out, sq_norm = _validate.blockwise(_quat_log_kernel, [(quats, 1)], [(4,), ()])
     _validate.check_nonzero(sq_norm, "quat_log", "q", "quaternion")
     return out

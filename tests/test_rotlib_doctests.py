@@ -14,6 +14,8 @@ MODULES = [
     "rotlib.axis_angle",
     "rotlib.complex2d",
     "rotlib.rotvec",
+    "rotlib.pose",
+    "rotlib.angular_velocity",
     "rotlib.verify",
 ]
 
