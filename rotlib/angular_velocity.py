@@ -29,11 +29,17 @@ def _choice(value: object, allowed: tuple[str, ...], fn: str, name: str) -> str:
 
 def _orientation(value: ArrayLike, fn: str) -> tuple[FloatArray, bool]:
     """(orientation array, is_matrix): a non-zero quaternion (..., 4) or a rotation matrix (..., 3, 3)."""
-    arr = np.asarray(value) if not isinstance(value, (str, bytes)) and value is not None else None
-    if arr is not None and arr.dtype.kind in "iuf" and arr.ndim >= 2 and arr.shape[-2:] == (3, 3):
-        return _validate.rotation_matrix(arr, fn, "q0"), True
-    q, _ = _validate.nonzero_quaternion(value, fn, "q0")
-    return q / np.linalg.norm(q, axis=-1, keepdims=True), False
+    what = " (a quaternion [w, x, y, z] of shape (..., 4) or a rotation matrix of shape (..., 3, 3))"
+    arr: FloatArray = _validate.real_array(value, fn, "q0", (), what)
+    if arr.ndim >= 2 and arr.shape[-2:] == (3, 3):
+        rotations: FloatArray = _validate.rotation_matrix(arr, fn, "q0")
+        return rotations, True
+    if arr.ndim == 0 or arr.shape[-1] != 4:
+        raise ValueError(f"{fn}: q0 must be a quaternion of shape (..., 4) or a rotation matrix of shape "
+                         f"(..., 3, 3); got shape {arr.shape}")
+    q, sq_norm = _validate.nonzero_quaternion(arr, fn, "q0")
+    unit: FloatArray = q / np.sqrt(sq_norm)[..., None]
+    return unit, False
 
 
 def _steps(omega: ArrayLike, dt: ArrayLike, fn: str) -> tuple[FloatArray, FloatArray]:
@@ -41,7 +47,7 @@ def _steps(omega: ArrayLike, dt: ArrayLike, fn: str) -> tuple[FloatArray, FloatA
     omega_arr = _validate.real_array(omega, fn, "omega", (3,), " (angular velocities in rad/s, one per step)")
     if omega_arr.ndim < 2:
         raise ValueError(
-            f"{fn}: omega must have shape (..., n, 3), one angular velocity per time step; got shape "
+            f"{fn}: omega must be an array of shape (..., n, 3), one angular velocity per time step; got shape "
             f"{omega_arr.shape} (for a single step pass [[wx, wy, wz]])"
         )
     dt_arr = _validate.real_array(dt, fn, "dt", (), " (time steps in seconds)")

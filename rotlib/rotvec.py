@@ -26,6 +26,17 @@ MAX_ANGLE = 1e15
 MAX_EXP_ARGUMENT = float(np.log(np.finfo(np.float64).max))
 
 
+def _norm3(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
+    """|(x, y, z)|, also where the squares underflow (entries below ~1e-154 are rescaled first)."""
+    norm: FloatArray = np.sqrt(x * x + y * y + z * z)
+    lost = (norm < 1e-150) & ((x != 0) | (y != 0) | (z != 0))
+    if lost.any():
+        scale = np.maximum(np.maximum(np.abs(x[lost]), np.abs(y[lost])), np.abs(z[lost]))
+        xs, ys, zs = x[lost] / scale, y[lost] / scale, z[lost] / scale
+        norm[lost] = scale * np.sqrt(xs * xs + ys * ys + zs * zs)
+    return norm
+
+
 def _exp_of_pure(x: FloatArray, y: FloatArray, z: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(cos(phi), sin(phi) / phi) for phi = |(x, y, z)|, the latter equal to 1 at phi = 0.
 
@@ -44,7 +55,7 @@ def _log_of_vector_part(w: FloatArray, x: FloatArray, y: FloatArray, z: FloatArr
     atan2 of a tiny |q_vec| is |q_vec| / w to full relative accuracy, so the quotient stays exact.
     (Where q_vec = 0 and w < 0 the caller supplies the axis: the factor there is unused.)
     """
-    sin_part = np.sqrt(x * x + y * y + z * z)
+    sin_part = _norm3(x, y, z)
     positive = sin_part > 0
     return np.where(positive, np.arctan2(sin_part, w) / np.where(positive, sin_part, 1.0), 1.0 / w)
 
@@ -241,7 +252,7 @@ def quat_exp(q: ArrayLike) -> FloatArray:
         w, vector = quats[index][0], quats[index][1:]
         raise ValueError(
             f"quat_exp: q = [w, x, y, z] must have w <= 709 (e^w finite) and |(x, y, z)| <= {MAX_ANGLE:g}; "
-            f"got w = {w:.6g}, |(x, y, z)| = {np.linalg.norm(vector):.3g}{where}"
+            f"got w = {w:.6g}, |(x, y, z)| = {np.hypot.reduce(vector):.3g}{where}"
         )
     return out
 

@@ -48,11 +48,26 @@ SIGNATURES = {
     "is_rotation_matrix": [("R", "matrix"), ("tol", "tol")],
     "rotation_angle": [("R", "rotation")],
     "geodesic_distance": [("R1", "rotation"), ("R2", "rotation")],
+    "rotvec_to_matrix": [("v", "vector")],
+    "rotvec_to_quat": [("v", "vector")],
+    "quat_to_rotvec": [("q", "quaternion")],
+    "matrix_to_rotvec": [("R", "rotation")],
+    "quat_exp": [("q", "quaternion")],
+    "quat_log": [("q", "quaternion")],
+    "pose_matrix": [("R", "rotation"), ("t", "vector")],
+    "pose_inv": [("T", "pose")],
+    "pose_compose": [("T1", "pose"), ("T2", "pose")],
+    "transform_points": [("T", "pose"), ("p", "vector")],
+    "integrate_angular_velocity": [("q0", "orientation"), ("omega", "rates"), ("dt", "dt")],
 }
 GOOD["matrix"] = np.eye(3)
+GOOD["pose"] = np.eye(4)
+GOOD["orientation"] = [1.0, 0.0, 0.0, 0.0]
+GOOD["rates"] = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+GOOD["dt"] = 0.01
 # functions that divide by |q|: a zero quaternion is an error there, not in the plain algebra
 NEEDS_NONZERO = {"quat_inv", "quat_normalize", "quat_rotate", "quat_to_matrix", "slerp", "quat_distance",
-                 "quat_to_axis_angle"}
+                 "quat_to_axis_angle", "quat_to_rotvec", "quat_log"}
 
 REFLECTION = np.diag([1.0, 1.0, -1.0])
 SHEARED = [[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -88,6 +103,21 @@ BY_KIND = {
     "matrix": [("shape (2, 2)", np.eye(2), ValueError, ["(..., 3, 3)", "(2, 2)"])],
     "angles": [("two angles", [0.1, 0.2], ValueError, ["(..., 3)", "(2,)"])],
     "complex": [],
+    "pose": [("shape (3, 3)", np.eye(3), ValueError, ["(..., 4, 4)", "(3, 3)"]),
+             ("bottom row", [[1.0, 0, 0, 1], [0, 1, 0, 2], [0, 0, 1, 3], [1, 2, 3, 1]], ValueError,
+              ["bottom row [0, 0, 0, 1]", "[1.0, 2.0, 3.0, 1.0]"]),
+             ("scaled block", np.diag([2.0, 2.0, 2.0, 1.0]), ValueError,
+              ["[:3, :3] (the rotation block", "rotation matrix", "det 8"]),
+             ("reflected block in a batch", np.stack([np.eye(4), np.diag([1.0, 1.0, -1.0, 1.0])]), ValueError,
+              ["rotation block", "batch index (1,)", "reflection"]),
+             ("transposed (T^T)", np.eye(4) + np.eye(4, k=-3), ValueError, ["bottom row", "[1.0, 0.0, 0.0, 1.0]"])],
+    "orientation": [("shape (3,)", [1.0, 0.0, 0.0], ValueError, ["(..., 4)", "(..., 3, 3)", "got shape (3,)"]),
+                    ("zero quaternion", [0.0] * 4, ValueError, ["non-zero", "squared norm 0"]),
+                    ("reflection", REFLECTION, ValueError, ["rotation matrix", "reflection"])],
+    "rates": [("one vector, no steps", [0.0, 0.0, 1.0], ValueError, ["(..., n, 3)", "got shape (3,)"]),
+              ("shape (2, 4)", np.ones((2, 4)), ValueError, ["(..., 3)", "(2, 4)"])],
+    "dt": [("zero", 0.0, ValueError, ["> 0", "0.0"]),
+           ("negative in an array", [0.1, -0.1], ValueError, ["> 0", "-0.1"])],
 }
 BAD_SEQUENCES = [
     ("XXY", ValueError, ["'XXY'", "repeats an axis"]),
@@ -142,6 +172,11 @@ def test_bad_input_is_named_in_the_error(fn_name, args, exc, fragments):
         lambda: rotlib.geodesic_distance(np.stack([np.eye(3)] * 2), np.stack([np.eye(3)] * 3)),
         lambda: rotlib.complex_rotate([1.0, 2.0], [0.1, 0.2, 0.3]),
         lambda: rotlib.quat_distance(np.ones((2, 4)), np.ones((5, 4))),
+        lambda: rotlib.pose_matrix(np.stack([np.eye(3)] * 2), np.ones((3, 3))),
+        lambda: rotlib.pose_compose(np.stack([np.eye(4)] * 2), np.stack([np.eye(4)] * 3)),
+        lambda: rotlib.transform_points(np.stack([np.eye(4)] * 2), np.ones((3, 3))),
+        lambda: rotlib.integrate_angular_velocity(np.ones((2, 4)), np.ones((3, 5, 3)), 0.1),
+        lambda: rotlib.integrate_angular_velocity([1.0, 0, 0, 0], np.ones((5, 3)), np.ones(4)),
     ],
 )
 def test_batches_that_do_not_broadcast_are_named(call):
