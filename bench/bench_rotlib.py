@@ -161,6 +161,9 @@ def main():
     print(f"Machine: {machine()}\n{clock_name}, best of {args.repeat} runs, one process.\n\n{table}\n\n{verdict}")
     if args.markdown:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        old = args.markdown.read_text() if args.markdown.exists() else ""
+        # sections that other benchmarks (bench_poses.py) wrote between <!-- begin ... --> markers stay
+        kept = "\n" + old[old.index("<!-- begin "):] if "<!-- begin " in old else ""
         args.markdown.write_text(
             "# rotlib benchmark\n\n"
             "`bench/bench_rotlib.py`: rotlib against `scipy.spatial.transform.Rotation`, the same inputs, "
@@ -179,7 +182,7 @@ def main():
             "its own input checks, rotlib's include its checks (finite, shapes, non-zero norms, "
             "rotation within tolerance for matrix input).\n\n"
             "Reproduce: `.venv/bin/python bench/bench_rotlib.py --markdown docs/benchmarks.md` "
-            "(`--wall` for wall-clock time; `make bench` prints the table only).\n"
+            "(`--wall` for wall-clock time; `make bench` prints the table only).\n" + kept
         )
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 HINTS = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
-         "unnormalized", "sign", "combination", "shortest-path", "squared", "norm")
+         "unnormalized", "sign", "combination", "shortest-path", "squared", "norm", "translation", "frame")
 
 
 def as_list(value):
@@ -53,6 +53,23 @@ def half_angle(value, message: str | None = None) -> dict:
 
 def conjugate(value, message: str | None = None) -> dict:
     return mistake("conjugate", message or "You have the conjugate: it rotates by -θ instead of θ.", value)
+
+
+def distinct(mistakes: list, answer, tol: float = 1e-2) -> list:
+    """The value mistakes that differ from the answer and from every earlier mistake by more than ``tol``.
+
+    With round numbers a slip can give the right answer (R^T = R for a half turn, a point on the rotation
+    axis is not moved); such a "mistake" must not be diagnosed, and of two that coincide the first wins.
+    """
+    kept, seen = [], [np.ravel(np.asarray(answer, float))]
+    for m in mistakes:
+        if "value" in m and not isinstance(m["value"], str):
+            value = np.ravel(np.asarray(m["value"], float))
+            if any(v.shape == value.shape and np.abs(v - value).max() <= tol for v in seen):
+                continue
+            seen.append(value)
+        kept.append(m)
+    return kept
 
 
 def transform(hint: str, message: str, name: str) -> dict:
