@@ -19,3 +19,7 @@ parts:
   - caption: Interpolation and summary
     chapters:
       - file: chapters/interpolation
+  - caption: Beyond the slides
+    chapters:
+      - file: chapters/poses
+      - file: chapters/angular_velocity
