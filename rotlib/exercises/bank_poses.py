@@ -13,11 +13,11 @@ from .registry import Exercise, register
 from .text import deg, mat, vec
 
 AXIS_ROTATIONS = {"x": rl.rot_x, "y": rl.rot_y, "z": rl.rot_z}
-# The chapter's robot: at (2, 1, 0) in the world, turned 90 degrees about z; its camera 0.5 m up and 0.3 m
-# forward, looking along the robot's x axis (camera z = robot x, camera x = -robot y, camera y = -robot z).
+# The chapter's robot: at (2, 1, 0) in the world, turned 90 degrees about z; its camera on a mast 1 m up and
+# 0.5 m forward, looking along the robot's x axis (camera z = robot x, camera x = -robot y, camera y = -robot z).
 ROBOT = {"axis": "z", "angle": math.pi / 2, "t": [2.0, 1.0, 0.0]}
 CAMERA_AXES = [[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]
-CAMERA_T = [0.3, 0.0, 0.5]
+CAMERA_T = [0.5, 0.0, 1.0]
 
 
 def random_pose(rng) -> dict:
@@ -178,8 +178,8 @@ register(Exercise(
 # -- a world point seen from the camera -----------------------------------------------------------
 
 def cp_params(rng, seed):
-    if seed == 0:  # the chapter's camera (world_T_camera of the chain) and a point 2 m ahead of the robot
-        return {"pose": None, "p": [2.0, 3.0, 0.5]}
+    if seed == 0:  # the chapter's camera (world_T_camera of the chain) and the landmark 1.5 m ahead of it
+        return {"pose": None, "p": [2.0, 3.0, 1.0]}
     return {"pose": random_pose(rng), "p": random_point(rng)}
 
 
