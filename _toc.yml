@@ -19,6 +19,10 @@ parts:
   - caption: Interpolation and summary
     chapters:
       - file: chapters/interpolation
+  - caption: Beyond the slides
+    chapters:
+      - file: chapters/poses
+      - file: chapters/angular_velocity
   - caption: Reference
     chapters:
       - file: reference/index

@@ -14,6 +14,7 @@ when used, ``rotlib.plot`` matplotlib and ``rotlib.exercises`` are imported on f
 import importlib
 from types import ModuleType
 
+from .angular_velocity import integrate_angular_velocity
 from .axis_angle import (
     AXIS_AT_ZERO_ANGLE,
     axis_angle_to_matrix,
@@ -27,6 +28,7 @@ from .complex2d import complex_rotate
 from .elementary import rot_x, rot_y, rot_z, skew
 from .euler import GimbalLockWarning, euler_to_matrix, matrix_to_euler
 from .matrix import geodesic_distance, is_rotation_matrix, rotation_angle
+from .pose import pose_compose, pose_inv, pose_matrix, transform_points
 from .quaternion import (
     matrix_to_quat,
     quat_conj,
@@ -41,6 +43,7 @@ from .quaternion import (
     quat_to_matrix,
     slerp,
 )
+from .rotvec import matrix_to_rotvec, quat_exp, quat_log, quat_to_rotvec, rotvec_to_matrix, rotvec_to_quat
 from . import verify
 
 #: The version of rotlib (also the wheel's: pyproject.toml reads it from here). See CHANGELOG.md.
@@ -55,14 +58,21 @@ __all__ = [
     "complex_rotate",
     "euler_to_matrix",
     "geodesic_distance",
+    "integrate_angular_velocity",
     "is_rotation_matrix",
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
+    "matrix_to_rotvec",
+    "pose_compose",
+    "pose_inv",
+    "pose_matrix",
     "quat_conj",
     "quat_distance",
+    "quat_exp",
     "quat_inv",
     "quat_left_matrix",
+    "quat_log",
     "quat_mul",
     "quat_norm",
     "quat_normalize",
@@ -70,13 +80,17 @@ __all__ = [
     "quat_rotate",
     "quat_to_axis_angle",
     "quat_to_matrix",
+    "quat_to_rotvec",
     "rodrigues",
     "rot_x",
     "rot_y",
     "rot_z",
     "rotation_angle",
+    "rotvec_to_matrix",
+    "rotvec_to_quat",
     "skew",
     "slerp",
+    "transform_points",
     "verify",
 ]
 

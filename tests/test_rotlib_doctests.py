@@ -13,6 +13,9 @@ MODULES = [
     "rotlib.quaternion",
     "rotlib.axis_angle",
     "rotlib.complex2d",
+    "rotlib.rotvec",
+    "rotlib.pose",
+    "rotlib.angular_velocity",
     "rotlib.verify",
 ]
 
