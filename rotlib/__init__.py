@@ -25,6 +25,7 @@ from ._validate import ROTATION_TOL
 from .complex2d import complex_rotate
 from .elementary import rot_x, rot_y, rot_z, skew
 from .euler import GimbalLockWarning, euler_to_matrix, matrix_to_euler
+from .fitting import align_vectors, nearest_rotation, rotation_mean
 from .matrix import geodesic_distance, is_rotation_matrix, rotation_angle
 from .quaternion import (
     matrix_to_quat,
@@ -40,12 +41,14 @@ from .quaternion import (
     quat_to_matrix,
     slerp,
 )
+from .sampling import random_rotations
 from . import verify
 
 __all__ = [
     "AXIS_AT_ZERO_ANGLE",
     "GimbalLockWarning",
     "ROTATION_TOL",
+    "align_vectors",
     "axis_angle_to_matrix",
     "axis_angle_to_quat",
     "complex_rotate",
@@ -55,6 +58,7 @@ __all__ = [
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
+    "nearest_rotation",
     "quat_conj",
     "quat_distance",
     "quat_inv",
@@ -66,11 +70,13 @@ __all__ = [
     "quat_rotate",
     "quat_to_axis_angle",
     "quat_to_matrix",
+    "random_rotations",
     "rodrigues",
     "rot_x",
     "rot_y",
     "rot_z",
     "rotation_angle",
+    "rotation_mean",
     "skew",
     "slerp",
     "verify",

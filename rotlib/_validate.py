@@ -5,9 +5,14 @@ NaN/inf, a zero quaternion or axis, a matrix that is not a rotation) with a mess
 function, the argument, what was given and what was expected.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 #: Matrices passed to the matrix -> X conversions must be rotations within this tolerance:
 #: columns c0, c1, c2 with | |c0|^2 - 1 |, | |c1|^2 - 1 |, |c0 . c1| and |c0 x c1 - c2| all <= tol.
@@ -40,7 +45,7 @@ def _first_bad_index(mask):
     return tuple(int(i) for i in np.argwhere(mask)[0])
 
 
-def real_array(value, fn, name, tail=(), what=""):
+def real_array(value: object, fn: str, name: str, tail: tuple[int, ...] = (), what: str = "") -> NDArray[np.float64]:
     """``value`` as a float64 array whose trailing dimensions are ``tail``, all entries finite."""
     expected = f"an array of real numbers with shape {_shape_text(tail)}{what}"
     if value is None or isinstance(value, (str, bytes)):
@@ -93,7 +98,7 @@ def complex_array(value, fn, name):
     return arr
 
 
-def batch_shape(fn, *named):
+def batch_shape(fn: str, *named: tuple[str, NDArray[Any], int]) -> tuple[int, ...]:
     """Broadcast batch shape of ``(name, array, n_core_dims)`` triples, or a ValueError naming them."""
     shapes = [arr.shape[: arr.ndim - core] for _, arr, core in named]
     try:
@@ -133,7 +138,7 @@ def check_nonzero(sq_norm, fn, name, what):
         )
 
 
-def nonzero_quaternion(value, fn, name="q"):
+def nonzero_quaternion(value: object, fn: str, name: str = "q") -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(q, |q|^2) for a finite, non-zero quaternion array."""
     q = quaternion(value, fn, name)
     sq_norm = sq_norms(q)
@@ -159,7 +164,8 @@ def unit_axis(value, fn, name="axis"):
 BLOCK_ROWS = 8192
 
 
-def blockwise(kernel, inputs, out_tails):
+def blockwise(kernel: Callable[..., None], inputs: Sequence[tuple[NDArray[np.float64], int]],
+              out_tails: Sequence[tuple[int, ...]]) -> tuple[NDArray[np.float64], ...]:
     """Run ``kernel(*input_blocks, *output_blocks)`` over blocks of BLOCK_ROWS batch entries.
 
     ``inputs``: a sequence of (array, number of core dimensions); their batch shapes must broadcast
@@ -217,11 +223,11 @@ def rotation_defect(R):
     return blockwise(_defect_kernel, [(R, 2)], [()])[0]
 
 
-def matrix3(value, fn, name="R"):
+def matrix3(value: object, fn: str, name: str = "R") -> NDArray[np.float64]:
     return real_array(value, fn, name, (3, 3), " (3x3 matrices)")
 
 
-def rotation_matrix(value, fn, name="R", tol=ROTATION_TOL):
+def rotation_matrix(value: object, fn: str, name: str = "R", tol: float = ROTATION_TOL) -> NDArray[np.float64]:
     """``value`` as a float array of rotation matrices; reflections and non-orthogonal input raise."""
     R = matrix3(value, fn, name)
     defect = rotation_defect(R)

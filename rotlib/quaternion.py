@@ -7,7 +7,10 @@ matrices) work on arbitrary quaternions. A zero quaternion raises ValueError whe
 by |q| is needed.
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import NDArray
 
 from . import _validate
 
@@ -208,7 +211,8 @@ def _quat_to_matrix_kernel(q, R, sq_norm):
     _rotation_from_components(q[:, 0], q[:, 1], q[:, 2], q[:, 3], R, sq_norm)
 
 
-def _rotation_from_components(w, x, y, z, R, sq_norm):
+def _rotation_from_components(w: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float64],
+                              z: NDArray[np.float64], R: NDArray[np.float64], sq_norm: NDArray[np.float64]) -> None:
     """R[:] = the rotation of the quaternion (w, x, y, z), given as arrays; sq_norm[:] = |q|^2."""
     ww, xx, yy, zz = w * w, x * x, y * y, z * z
     np.add(ww + xx, yy + zz, out=sq_norm)
@@ -284,7 +288,7 @@ def _canonical_sign_of(w, x, y, z):
     return np.copysign(1.0, leading)
 
 
-def _canonical_sign(q):
+def _canonical_sign(q: NDArray[np.float64]) -> NDArray[np.float64]:
     """q or -q, whichever satisfies matrix_to_quat's sign rule."""
     return q * _canonical_sign_of(*_components(q))[..., None]
 

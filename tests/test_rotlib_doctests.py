@@ -14,6 +14,8 @@ MODULES = [
     "rotlib.axis_angle",
     "rotlib.complex2d",
     "rotlib.verify",
+    "rotlib.fitting",
+    "rotlib.sampling",
 ]
 
 
