@@ -41,6 +41,7 @@ from .quaternion import (
     quat_to_matrix,
     slerp,
 )
+from .rotvec import matrix_to_rotvec, quat_exp, quat_log, quat_to_rotvec, rotvec_to_matrix, rotvec_to_quat
 from .sampling import random_rotations
 from . import verify
 
@@ -58,11 +59,14 @@ __all__ = [
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
+    "matrix_to_rotvec",
     "nearest_rotation",
     "quat_conj",
     "quat_distance",
+    "quat_exp",
     "quat_inv",
     "quat_left_matrix",
+    "quat_log",
     "quat_mul",
     "quat_norm",
     "quat_normalize",
@@ -70,6 +74,7 @@ __all__ = [
     "quat_rotate",
     "quat_to_axis_angle",
     "quat_to_matrix",
+    "quat_to_rotvec",
     "random_rotations",
     "rodrigues",
     "rot_x",
@@ -77,6 +82,8 @@ __all__ = [
     "rot_z",
     "rotation_angle",
     "rotation_mean",
+    "rotvec_to_matrix",
+    "rotvec_to_quat",
     "skew",
     "slerp",
     "verify",
