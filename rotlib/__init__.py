@@ -43,6 +43,7 @@ from .quaternion import (
 )
 from .rotvec import matrix_to_rotvec, quat_exp, quat_log, quat_to_rotvec, rotvec_to_matrix, rotvec_to_quat
 from .sampling import random_rotations
+from .spline import squad
 from . import verify
 
 __all__ = [
@@ -86,6 +87,7 @@ __all__ = [
     "rotvec_to_quat",
     "skew",
     "slerp",
+    "squad",
     "verify",
 ]
 

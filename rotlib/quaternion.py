@@ -10,7 +10,7 @@ by |q| is needed.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 
@@ -19,7 +19,7 @@ def _components(q):
     return q[..., 0], q[..., 1], q[..., 2], q[..., 3]
 
 
-def quat_mul(p, q):
+def quat_mul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     """Hamilton product p q.
 
     Formula (eq-quat-product): with p = [p0, p_vec], q = [q0, q_vec],

@@ -17,6 +17,7 @@ MODULES = [
     "rotlib.verify",
     "rotlib.fitting",
     "rotlib.sampling",
+    "rotlib.spline",
 ]
 
 
