@@ -37,6 +37,7 @@ pdf: venv browser-deps
 
 bench: venv
 	$(PY) bench/bench_rotlib.py
+	$(PY) bench/bench_fitting.py
 	$(PY) bench/bench_build.py
 	$(PY) bench/bench_pages.py
 

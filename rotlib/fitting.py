@@ -156,12 +156,12 @@ def rotation_mean(rotations: ArrayLike, weights: ArrayLike | None = None) -> NDA
         R = _validate.rotation_matrix(arr, fn, "rotations")
         _count(R.shape[-3], fn, "rotations", R.shape)
         w = _weights(weights, R.shape[:-2], fn)
-        return _best_rotation(np.einsum("...n,...nij->...ij", w, R))
+        return _best_rotation(np.tensordot(w, R, axes=(-1, -3)) if w.ndim == 1 else np.einsum("...n,...nij->...ij", w, R))
     if arr.ndim >= 2 and arr.shape[-1] == 4:
         q, sq_norm = _validate.nonzero_quaternion(arr, fn, "rotations")
         _count(q.shape[-2], fn, "rotations", q.shape)
         w = _weights(weights, q.shape[:-1], fn) / sq_norm
-        M = np.einsum("...n,...ni,...nj->...ij", w, q, q)
+        M = np.swapaxes(q * w[..., None], -1, -2) @ q
         return _canonical_sign(np.linalg.eigh(M)[1][..., -1])
     hint = " (a single rotation: pass a stack of them, shape (n, 4) or (n, 3, 3))" if arr.shape in ((4,), (3, 3)) else ""
     raise ValueError(f"{fn}: rotations must have shape (..., n, 4) (quaternions) or (..., n, 3, 3) "
@@ -213,7 +213,7 @@ def align_vectors(a: ArrayLike, b: ArrayLike,
     _count(a.shape[-2], fn, "a and b", a.shape)
     batch = np.broadcast_shapes(a.shape[:-2], b.shape[:-2])
     w = _weights(weights, batch + (a.shape[-2],), fn)
-    R = _best_rotation(np.einsum("...n,...ni,...nj->...ij", w, a, b))
-    residual = a - np.einsum("...ij,...nj->...ni", R, b)
-    rms = np.sqrt(np.einsum("...n,...ni,...ni->...", w, residual, residual) / w.sum(axis=-1))
+    R = _best_rotation(np.einsum("...n,...ni,...nj->...ij", w, a, b, optimize=True))
+    residual = a - b @ np.ascontiguousarray(np.swapaxes(R, -1, -2))  # (a contiguous R^T: numpy's fast matmul)
+    rms = np.sqrt(np.einsum("...n,...n->...", w, np.einsum("...ni,...ni->...n", residual, residual)) / w.sum(axis=-1))
     return R, rms
