@@ -150,8 +150,8 @@ def main():
             "det < 0. `squad` computes the per-segment arcs once and evaluates the three slerps in one "
             "blockwise kernel.\n\n"
             "Reproduce: `.venv/bin/python bench/bench_fitting.py --markdown docs/benchmarks.md` "
-            "(`make bench` prints the table only; bench_rotlib.py --markdown rewrites the file above this "
-            "section, so run this script after it).\n"))
+            "(`make bench` prints the table only; bench_rotlib.py --markdown rewrites the whole file, "
+            "so run this script after it).\n"))
 
 
 if __name__ == "__main__":

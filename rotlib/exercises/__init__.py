@@ -23,6 +23,7 @@ from .checker import CheckResult, check_spec
 from .registry import BANK, CHAPTERS, VARIANTS, get, params_of, spec_of
 from . import bank_rotation_matrices, bank_euler_angles, bank_gimbal_lock, bank_complex_numbers  # noqa: F401  (register)
 from . import bank_quaternions, bank_axis_angle, bank_quaternion_rotation, bank_interpolation  # noqa: F401
+from . import bank_averaging  # noqa: F401
 from .notebook import notebook_cells, notebook_setup_cells, show
 from .text import tidy_markdown
 

@@ -10,6 +10,7 @@ import numpy as np
 
 HINTS = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
          "unnormalized", "sign", "combination", "shortest-path", "squared", "norm")
+HINTS += ("reflection", "approximation", "weights")  # chapters/averaging.md
 
 
 def as_list(value):

@@ -22,7 +22,8 @@ from .diagnostics import with_defaults
 from .parsing import evaluate, parse_expression
 
 CHAPTERS = ("rotation_matrices", "euler_angles", "gimbal_lock", "complex_numbers", "quaternions",
-            "axis_angle", "quaternion_rotation", "interpolation")
+            "axis_angle", "quaternion_rotation", "interpolation",
+            "averaging")
 VARIANTS = 5
 SYMBOLIC_POINTS = 8
 
