@@ -19,3 +19,6 @@ parts:
   - caption: Interpolation and summary
     chapters:
       - file: chapters/interpolation
+  - caption: Beyond the slides
+    chapters:
+      - file: chapters/averaging
