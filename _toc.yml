@@ -21,4 +21,6 @@ parts:
       - file: chapters/interpolation
   - caption: Beyond the slides
     chapters:
+      - file: chapters/poses
+      - file: chapters/angular_velocity
       - file: chapters/averaging

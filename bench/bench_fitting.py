@@ -22,11 +22,9 @@ from scipy.spatial.transform import Rotation, RotationSpline
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import rotlib  # noqa: E402
-from bench_rotlib import best_times, machine  # noqa: E402
+from bench_rotlib import best_times, machine, write_section  # noqa: E402
 
 KEYS = 10
-SECTION_START = "<!-- bench_fitting: start (written by bench/bench_fitting.py --markdown) -->"
-SECTION_END = "<!-- bench_fitting: end -->"
 
 
 def inputs(n, n_reduce, seed=0):
@@ -95,19 +93,6 @@ def operations(d, n):
     }
 
 
-def write_section(path: Path, section: str) -> None:
-    """Put ``section`` between this script's markers in ``path`` (appended the first time)."""
-    block = f"{SECTION_START}\n{section.strip()}\n{SECTION_END}\n"
-    text = path.read_text() if path.exists() else ""
-    if SECTION_START in text and SECTION_END in text:
-        before, rest = text.split(SECTION_START, 1)
-        after = rest.split(SECTION_END, 1)[1].lstrip("\n")
-        text = before + block + (("\n" + after) if after else "")
-    else:
-        text = text.rstrip("\n") + ("\n\n" if text else "") + block
-    path.write_text(text)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000)
@@ -135,7 +120,7 @@ def main():
     print(f"Machine: {machine()}\nCPU time of the process, best of {args.repeat} runs, one process.\n\n"
           f"{table}\n\n{verdict}")
     if args.markdown:
-        write_section(args.markdown, (
+        write_section(args.markdown, "bench_fitting", (
             "## Averaging, fitting and sampling\n\n"
             "`bench/bench_fitting.py`: the functions of chapters/averaging.md against their scipy equivalents "
             "(`Rotation.from_matrix` for a noisy matrix, `Rotation.random`, `RotationSpline`, `Rotation.mean`, "
@@ -150,8 +135,7 @@ def main():
             "det < 0. `squad` computes the per-segment arcs once and evaluates the three slerps in one "
             "blockwise kernel.\n\n"
             "Reproduce: `.venv/bin/python bench/bench_fitting.py --markdown docs/benchmarks.md` "
-            "(`make bench` prints the table only; bench_rotlib.py --markdown rewrites the whole file, "
-            "so run this script after it).\n"))
+            "(`make bench` prints the table only).\n"))
 
 
 if __name__ == "__main__":

@@ -110,6 +110,22 @@ def check_same(name, ours, theirs):
         raise SystemExit(f"{name}: rotlib and scipy disagree (max diff {np.abs(ours - theirs).max():.3g})")
 
 
+def write_section(path, name, text):
+    """Replace the section of ``path`` between ``<!-- begin NAME -->`` and ``<!-- end NAME -->`` (or append it).
+
+    The other benchmarks (bench_poses.py, bench_fitting.py) keep their tables in docs/benchmarks.md this way;
+    main() below keeps every such section when it rewrites the top of the file."""
+    begin, end = f"<!-- begin {name} -->", f"<!-- end {name} -->"
+    old = path.read_text() if path.exists() else ""
+    section = f"{begin}\n{text.strip()}\n{end}\n"
+    if begin in old and end in old:
+        head, rest = old.split(begin, 1)
+        new = head + section + rest.split(end, 1)[1].lstrip("\n")
+    else:
+        new = old.rstrip("\n") + ("\n\n" if old else "") + section
+    path.write_text(new)
+
+
 def machine():
     cpu = platform.processor() or "unknown CPU"
     try:
@@ -161,6 +177,9 @@ def main():
     print(f"Machine: {machine()}\n{clock_name}, best of {args.repeat} runs, one process.\n\n{table}\n\n{verdict}")
     if args.markdown:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        old = args.markdown.read_text() if args.markdown.exists() else ""
+        # sections that other benchmarks (bench_poses.py) wrote between <!-- begin ... --> markers stay
+        kept = "\n" + old[old.index("<!-- begin "):] if "<!-- begin " in old else ""
         args.markdown.write_text(
             "# rotlib benchmark\n\n"
             "`bench/bench_rotlib.py`: rotlib against `scipy.spatial.transform.Rotation`, the same inputs, "
@@ -179,7 +198,7 @@ def main():
             "its own input checks, rotlib's include its checks (finite, shapes, non-zero norms, "
             "rotation within tolerance for matrix input).\n\n"
             "Reproduce: `.venv/bin/python bench/bench_rotlib.py --markdown docs/benchmarks.md` "
-            "(`--wall` for wall-clock time; `make bench` prints the table only).\n"
+            "(`--wall` for wall-clock time; `make bench` prints the table only).\n" + kept
         )
 
 

@@ -13,6 +13,7 @@ when used, ``rotlib.plot`` matplotlib and ``rotlib.exercises`` are imported on f
 
 import importlib
 
+from .angular_velocity import integrate_angular_velocity
 from .axis_angle import (
     AXIS_AT_ZERO_ANGLE,
     axis_angle_to_matrix,
@@ -27,6 +28,7 @@ from .elementary import rot_x, rot_y, rot_z, skew
 from .euler import GimbalLockWarning, euler_to_matrix, matrix_to_euler
 from .fitting import align_vectors, nearest_rotation, rotation_mean
 from .matrix import geodesic_distance, is_rotation_matrix, rotation_angle
+from .pose import pose_compose, pose_inv, pose_matrix, transform_points
 from .quaternion import (
     matrix_to_quat,
     quat_conj,
@@ -56,12 +58,16 @@ __all__ = [
     "complex_rotate",
     "euler_to_matrix",
     "geodesic_distance",
+    "integrate_angular_velocity",
     "is_rotation_matrix",
     "matrix_to_axis_angle",
     "matrix_to_euler",
     "matrix_to_quat",
     "matrix_to_rotvec",
     "nearest_rotation",
+    "pose_compose",
+    "pose_inv",
+    "pose_matrix",
     "quat_conj",
     "quat_distance",
     "quat_exp",
@@ -88,6 +94,7 @@ __all__ = [
     "skew",
     "slerp",
     "squad",
+    "transform_points",
     "verify",
 ]
 
