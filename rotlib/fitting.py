@@ -73,8 +73,9 @@ def nearest_rotation(M: ArrayLike) -> NDArray[np.float64]:
     Book: chapters/averaging.md, eq-nearest-rotation.
 
     Parameters: M, array-like of shape (..., 3, 3), any finite real matrices (scale does not matter).
-    Returns: rotation matrices of shape (..., 3, 3) (R^T R = I to ~1e-15, det R = +1). For M = 0, or
-    another M whose nearest rotation is not unique, one of the nearest rotations.
+    Returns: rotation matrices of shape (..., 3, 3) (R^T R = I and det R = 1 within 16 eps). For M = 0,
+    or another M whose nearest rotation is not unique, one of the nearest rotations.
+    Accuracy: a rotation comes back within 8 eps entrywise, at every angle including 0 and pi.
     Raises: TypeError for non-numbers, ValueError for a wrong shape or NaN/inf.
 
     Example Input/Output (a noisy rotation about z, and a reflection):
@@ -132,7 +133,8 @@ def rotation_mean(rotations: ArrayLike, weights: ArrayLike | None = None) -> NDA
     rotation matrices (within rotlib.ROTATION_TOL); n >= 1. weights, array-like (..., n) of
     non-negative numbers, not all zero in a set (default: equal weights).
     Returns: shape (..., 4) or (..., 3, 3). Where the mean is not unique (e.g. two rotations 180
-    degrees apart with equal weights) one of the minimizers.
+    degrees apart with equal weights) one of the minimizers. Accuracy: copies of one rotation (any
+    signs, any angle including 0 and pi) average to it within 16 eps.
     Raises: TypeError for non-numbers; ValueError for another shape, n = 0, NaN/inf, a zero
     quaternion, a matrix that is not a rotation, or bad weights.
 
