@@ -23,6 +23,7 @@ parts:
     chapters:
       - file: chapters/poses
       - file: chapters/angular_velocity
+      - file: chapters/averaging
   - caption: Reference
     chapters:
       - file: reference/index

@@ -26,7 +26,6 @@ import bench_rotlib  # noqa: E402
 import rotlib  # noqa: E402
 
 STEPS = 2  # integration steps per body in the integrate_angular_velocity benchmark
-BEGIN, END = "<!-- begin bench_poses -->", "<!-- end bench_poses -->"
 
 
 def inputs(n, seed=1):
@@ -108,14 +107,7 @@ def check_same(name, ours, theirs, up_to_sign):
 
 def write_section(path, text):
     """Replace this benchmark's marked section of ``path`` (or append it), keeping the rest of the file."""
-    old = path.read_text() if path.exists() else ""
-    section = f"{BEGIN}\n{text}\n{END}\n"
-    if BEGIN in old and END in old:
-        head, rest = old.split(BEGIN, 1)
-        new = head + section + rest.split(END, 1)[1].lstrip("\n")
-    else:
-        new = old.rstrip("\n") + ("\n\n" if old else "") + section
-    path.write_text(new)
+    bench_rotlib.write_section(path, "bench_poses", text)
 
 
 def main():

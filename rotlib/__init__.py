@@ -27,6 +27,7 @@ from ._validate import ROTATION_TOL
 from .complex2d import complex_rotate
 from .elementary import rot_x, rot_y, rot_z, skew
 from .euler import GimbalLockWarning, euler_to_matrix, matrix_to_euler
+from .fitting import align_vectors, nearest_rotation, rotation_mean
 from .matrix import geodesic_distance, is_rotation_matrix, rotation_angle
 from .pose import pose_compose, pose_inv, pose_matrix, transform_points
 from .quaternion import (
@@ -44,6 +45,8 @@ from .quaternion import (
     slerp,
 )
 from .rotvec import matrix_to_rotvec, quat_exp, quat_log, quat_to_rotvec, rotvec_to_matrix, rotvec_to_quat
+from .sampling import random_rotations
+from .spline import squad
 from . import verify
 
 #: The version of rotlib (also the wheel's: pyproject.toml reads it from here). See CHANGELOG.md.
@@ -53,6 +56,7 @@ __all__ = [
     "AXIS_AT_ZERO_ANGLE",
     "GimbalLockWarning",
     "ROTATION_TOL",
+    "align_vectors",
     "axis_angle_to_matrix",
     "axis_angle_to_quat",
     "complex_rotate",
@@ -64,6 +68,7 @@ __all__ = [
     "matrix_to_euler",
     "matrix_to_quat",
     "matrix_to_rotvec",
+    "nearest_rotation",
     "pose_compose",
     "pose_inv",
     "pose_matrix",
@@ -81,15 +86,18 @@ __all__ = [
     "quat_to_axis_angle",
     "quat_to_matrix",
     "quat_to_rotvec",
+    "random_rotations",
     "rodrigues",
     "rot_x",
     "rot_y",
     "rot_z",
     "rotation_angle",
+    "rotation_mean",
     "rotvec_to_matrix",
     "rotvec_to_quat",
     "skew",
     "slerp",
+    "squad",
     "transform_points",
     "verify",
 ]

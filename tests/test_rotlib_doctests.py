@@ -17,6 +17,9 @@ MODULES = [
     "rotlib.pose",
     "rotlib.angular_velocity",
     "rotlib.verify",
+    "rotlib.fitting",
+    "rotlib.sampling",
+    "rotlib.spline",
 ]
 
 

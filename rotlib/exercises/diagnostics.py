@@ -15,6 +15,7 @@ from ._typing import Mistake
 
 HINTS = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
          "unnormalized", "sign", "combination", "shortest-path", "squared", "norm", "translation", "frame")
+HINTS += ("reflection", "approximation", "weights")  # chapters/averaging.md
 
 
 def as_list(value: ArrayLike) -> Any:
