@@ -488,8 +488,9 @@
     if (entries.some(function (x) { return !isFinite(x); })) return [false, "The answer contains NaN or infinity; expected finite numbers.", "nonfinite"];
     if (entries.some(function (x) { return Math.abs(x) > 1e12; })) return [false, "The answer contains numbers larger than 1e12; that cannot be right here.", "nonfinite"];
     if (matches(spec, value, spec.reference)) return [true, correctFeedback(spec), null];
+    var diagnose = Object.assign({}, spec, spec.diagnose || {});  // exact answers: mistakes still at the kind's tolerance
     for (i = 0; i < spec.mistakes.length; i++) {
-      if (mistakeMatches(spec, value, spec.mistakes[i])) return [false, spec.mistakes[i].message, spec.mistakes[i].hint];
+      if (mistakeMatches(diagnose, value, spec.mistakes[i])) return [false, spec.mistakes[i].message, spec.mistakes[i].hint];
     }
     return [false, genericFeedback(spec, value), null];
   }

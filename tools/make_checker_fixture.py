@@ -135,6 +135,10 @@ def cases_for(exercise_id, seed, rng):
     cases = [(text(solution), True, None, "reference, full precision"),
              (text(solution, 3), True, None, "reference typed to 3 decimals"),
              (text(solution).replace("-", "\u2212"), True, None, "Unicode minus")]
+    if spec.get("exact"):  # an exact answer is judged exactly: 12.01 is not 12
+        off = np.array(solution, float)
+        off.flat[-1] += 0.01
+        cases.append((text(off.tolist()), False, None, "exact answer off by 0.01"))
     if len(spec["shape"]) == 2:
         cases.append((matrix_rows(solution), True, None, "rows separated by ';'"))
     if spec["kind"] == "angle":

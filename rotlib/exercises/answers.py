@@ -16,6 +16,9 @@ Kinds and equivalence:
 - ``euler``: the matrix the angles produce in the sequence ``seq`` (scipy's convention: uppercase
   intrinsic, lowercase extrinsic), compared with the reference matrix as above; so the alternative
   solution and any gimbal-lock split pass.
+- An entrywise answer whose reference entries are all integers or small fractions (``exact`` in the
+  spec) is judged to ``tol = rtol = 1e-9``: 12.01 is not 12; its mistakes are still recognised at
+  the kind's tolerance (``diagnose``).
 - ``symbolic``: the value at the spec's sample points within ``rtol*(1 + |value|)``; the Python checker
   then confirms with sympy (see checker.py).
 
@@ -178,8 +181,9 @@ def judge(spec: dict, value) -> tuple[bool, str, str | None]:
     reference = spec["reference"]
     if matches(spec, value, reference):
         return True, correct_feedback(spec), None
+    diagnose = {**spec, **spec.get("diagnose", {})}  # exact answers: mistakes still at the kind's tolerance
     for mistake in spec["mistakes"]:
-        if mistake_matches(spec, value, mistake):
+        if mistake_matches(diagnose, value, mistake):
             return False, mistake["message"], mistake["hint"]
     return False, generic_feedback(spec, value), None
 

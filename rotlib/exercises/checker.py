@@ -6,15 +6,16 @@ understands (nested lists of floats, or an expression tree for symbolic answers)
 """
 from __future__ import annotations
 
-import numbers
 import signal
 import threading
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .answer_data import MAX_DEPTH, Plain, plain_answer
 from .answers import judge, describe_shape
-from .parsing import (DECIMAL_COMMA_RE, MAX_ITEMS, UNICODE_MINUS, AnswerError, evaluate_structure, parse_expression,
+from .parsing import (DECIMAL_COMMA_RE, MAX_ITEMS, UNICODE_MINUS, AnswerError, check_length, evaluate_structure, parse_expression,
                       parse_structure, shape_of, to_sympy)
 
 SYMPY_SECONDS = 3
@@ -41,57 +42,47 @@ class CheckResult:
         return f"{self.exercise} (variant {self.seed}): {mark}. {self.feedback}{tail}"
 
 
-def type_name(value) -> str:
-    kind = type(value)
-    return kind.__name__ if kind.__module__ == "builtins" else f"{kind.__module__}.{kind.__name__}"
-
-
-def to_numbers(value, depth: int = 0):
-    """A Python answer -> nested lists of floats; AnswerError for anything else."""
-    if depth > 4:
+def numbers_of(node: Plain, depth: int = 0) -> Any:
+    """A plain answer (answer_data.plain_answer) -> nested lists of floats; AnswerError for anything else."""
+    kind, name = node["t"], node["type"]
+    if kind == "deep" or depth > MAX_DEPTH:
         raise AnswerError("The answer is nested too deeply; expected numbers, a list or a matrix.", "shape")
-    if isinstance(value, (bool, np.bool_)):
-        raise AnswerError(f"{value} is a truth value, not a number.", "type")
-    if isinstance(value, numbers.Real):
-        return float(value)
-    if isinstance(value, numbers.Complex):
-        raise AnswerError(f"{value} is a complex number; expected real numbers (give real and imaginary parts as a list).", "type")
-    if isinstance(value, str):
+    if kind == "bool":
+        raise AnswerError(f"{node['v']} is a truth value, not a number.", "type")
+    if kind == "real":
+        if node["v"] is None:
+            raise AnswerError(f"The answer could not be read ({node['error']}); expected real numbers.", "type")
+        return float(node["v"])
+    if kind == "complex":
+        raise AnswerError(f"{node['text']} is a complex number; expected real numbers (give real and imaginary parts "
+                          "as a list).", "type")
+    if kind == "str":
         raise AnswerError("The list contains text; give numbers, not strings.", "type")
-    if isinstance(value, (list, tuple)):
-        if len(value) > MAX_ITEMS:
-            raise AnswerError(f"Too many components ({len(value)}).", "shape")
-        return [to_numbers(item, depth + 1) for item in value]
-    if isinstance(value, np.ndarray):
-        if value.size > MAX_ITEMS:
-            raise AnswerError(f"Too many components ({value.size}).", "shape")
-        if value.dtype.kind in "iuf":
-            return value.astype(float).tolist()
-        if value.dtype.kind == "O":
-            return to_numbers(value.tolist(), depth)
-        raise AnswerError(f"An array of dtype {value.dtype} cannot be read; expected real numbers.", "type")
-    if type(value).__module__.startswith("sympy"):
-        if hasattr(value, "tolist"):
-            return to_numbers(value.tolist(), depth)
-        if getattr(value, "is_number", False) and getattr(value, "is_real", False) is not False:
-            try:
-                return float(value)
-            except (TypeError, ValueError):
-                pass
+    if kind == "list":
+        if node["n"] > MAX_ITEMS:
+            raise AnswerError(f"Too many components ({node['n']}).", "shape")
+        return [numbers_of(item, depth + 1) for item in node["items"]]
+    if kind == "array":
+        if node["size"] > MAX_ITEMS:
+            raise AnswerError(f"Too many components ({node['size']}).", "shape")
+        if "v" in node:
+            return node["v"]
+        if "items" in node:
+            return numbers_of(node["items"], depth)
+        raise AnswerError(f"An array of dtype {node['dtype']} cannot be read; expected real numbers.", "type")
+    if kind == "sympy":
+        if "items" in node:
+            return numbers_of(node["items"], depth)
+        if node.get("v") is not None:
+            return float(node["v"])
         raise AnswerError("This sympy object is not a plain number; give numbers.", "type")
     hint = ""
-    if "Rotation" in type(value).__name__:
+    if "Rotation" in name:
         hint = " (for a scipy Rotation give R.as_matrix() or R.as_quat(scalar_first=True))"
-    if isinstance(value, (dict, set, frozenset)):
-        raise AnswerError(f"A {type_name(value)} cannot be read as an answer; expected numbers{hint}.", "type")
-    try:
-        array = np.asarray(value)
-    except Exception as error:  # objects of other libraries may raise anything from __array__
-        raise AnswerError(f"A {type_name(value)} could not be read as numbers ({type(error).__name__}); "
-                          f"give a plain list or a numpy array{hint}.", "type") from None
-    if array.dtype.kind in "iuf" and array.size <= MAX_ITEMS:
-        return array.astype(float).tolist()
-    raise AnswerError(f"A {type_name(value)} cannot be read as an answer; expected numbers{hint}.", "type")
+    if "error" in node:
+        raise AnswerError(f"A {name} could not be read as numbers ({node['error']}); "
+                          f"give a plain list or a numpy array{hint}.", "type")
+    raise AnswerError(f"A {name} cannot be read as an answer; expected numbers{hint}.", "type")
 
 
 def commas_as_points_fit(text: str, spec: dict) -> bool:
@@ -115,34 +106,48 @@ def read_text(text: str, spec: dict):
     return value
 
 
-def read_answer(answer, spec: dict):
-    """Any student answer -> judge input; AnswerError with a clear message otherwise."""
-    if answer is None or answer is Ellipsis:
+def read_plain(node: Plain, spec: dict) -> Any:
+    """A plain answer -> judge input (nested lists of floats, or an expression tree); AnswerError otherwise."""
+    kind = node["t"]
+    if kind == "none":
         raise AnswerError(f"No answer yet: replace None with {spec['expect']}.", "empty")
-    if isinstance(answer, bytes):
+    if kind == "bytes":
         raise AnswerError("Bytes are not an answer; give numbers or text.", "type")
-    if isinstance(answer, str):
-        return read_text(answer, spec)
+    if kind == "str":
+        check_length(int(node.get("n", 0)))
+        return read_text(str(node["v"]), spec)
     if spec["kind"] == "symbolic":
-        if type(answer).__module__.startswith("sympy") or isinstance(answer, numbers.Real) and not isinstance(answer, bool):
-            text = str(answer)
+        if kind == "sympy" or kind == "real":
+            text = str(node["text"])
             if len(text) > 2000:
                 raise AnswerError("The expression is too long.")
             return parse_expression(text, spec["symbols"])
-        raise AnswerError(f"A {type_name(answer)} is not an expression; expected {spec['expect']}.", "type")
-    value = to_numbers(answer)
+        if kind == "complex" and node.get("sympy"):
+            return parse_expression(str(node["text"]), spec["symbols"])
+        raise AnswerError(f"A {node['type']} is not an expression; expected {spec['expect']}.", "type")
+    value = numbers_of(node)
     shape_of(value)
     return value
+
+
+def read_answer(answer: object, spec: dict) -> Any:
+    """Any student answer -> judge input, read through its plain form (what the grader sees)."""
+    return read_plain(plain_answer(answer), spec)
 
 
 UNICODE_MINUS_NOTE = f" (The sign '{UNICODE_MINUS}' was read as a minus, '-'.)"
 
 
-def check_spec(spec: dict, answer) -> CheckResult:
+def check_spec(spec: dict, answer: object) -> CheckResult:
     """Verdict for one spec; catches everything, so a hostile answer gets feedback, never an exception."""
+    return check_plain(spec, plain_answer(answer))
+
+
+def check_plain(spec: dict, node: Plain) -> CheckResult:
+    """Verdict on a plain answer (what ``check`` logged); the grader calls this on the logged JSON."""
     meta = {"exercise": spec.get("id", ""), "seed": spec.get("seed", 0)}
     try:
-        value = read_answer(answer, spec)
+        value = read_plain(node, spec)
     except AnswerError as error:
         return CheckResult(False, error.message, error.hint, **meta)
     except Exception as error:  # a defect in reading must still give feedback
@@ -154,7 +159,7 @@ def check_spec(spec: dict, answer) -> CheckResult:
             correct, feedback = confirm_symbolic(spec, value)
     except Exception as error:
         return CheckResult(False, f"The answer could not be compared ({type(error).__name__}); expected {spec['expect']}.", "type", **meta)
-    if isinstance(answer, str) and UNICODE_MINUS in answer:
+    if node.get("t") == "str" and UNICODE_MINUS in str(node.get("v")):
         feedback += UNICODE_MINUS_NOTE
     return CheckResult(correct, feedback, hint, **meta)
 

@@ -74,9 +74,13 @@ def quote(text: str, limit: int = 24) -> str:
 UNICODE_MINUS = "\u2212"  # read as '-'; the checker's feedback says so
 
 
+def check_length(length: int) -> None:
+    if length > MAX_TEXT:
+        raise AnswerError(f"The answer is too long ({length} characters; at most {MAX_TEXT}).")
+
+
 def normalize_text(text: str) -> str:
-    if len(text) > MAX_TEXT:
-        raise AnswerError(f"The answer is too long ({len(text)} characters; at most {MAX_TEXT}).")
+    check_length(len(text))
     text = text.replace(UNICODE_MINUS, "-").strip(SPACE)
     if not text:
         raise AnswerError("The answer is empty.", "empty")

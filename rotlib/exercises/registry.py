@@ -97,6 +97,22 @@ def jsonable(value):
     return value
 
 
+EXACT_KINDS = ("scalar", "vector", "matrix", "quaternion")
+EXACT_TOLERANCE = {"tol": 1e-9, "rtol": 1e-9}
+EXACT_DECIMALS = 3
+
+
+def is_exact(reference) -> bool:
+    """Does every entry have an exact value with at most 3 decimals (integers, halves, 0.125, 2.75...)?
+
+    Such answers are judged to 1e-9 (12.01 is not 12): typing them exactly is always possible and
+    rounding to the 3 decimals a student would type changes nothing. Others keep the kind's tolerance."""
+    entries = np.ravel(np.asarray(reference, float)) * 10**EXACT_DECIMALS
+    if entries.size == 0 or not np.all(np.isfinite(entries)):
+        return False
+    return bool(np.all(np.abs(entries - np.round(entries)) <= 1e-9 * np.maximum(1.0, np.abs(entries))))
+
+
 @functools.lru_cache(maxsize=None)
 def _spec(exercise_id: str, seed: int) -> dict:
     exercise = BANK[exercise_id]
@@ -117,6 +133,9 @@ def _spec(exercise_id: str, seed: int) -> dict:
         spec["reference"] = reference
     else:
         spec["reference"] = reference
+        if kind in EXACT_KINDS and is_exact(reference):
+            spec["diagnose"] = {"tol": spec["tol"], "rtol": spec["rtol"]}
+            spec.update(EXACT_TOLERANCE, exact=True)
     spec["mistakes"] = mistakes
     spec["expect"] = exercise.answer_help or expected_text(exercise.shape, kind)
     spec["format"] = input_help(exercise.shape, kind, spec.get("symbols", ()))
