@@ -1,320 +1,528 @@
-"""The instructor's grader: run submitted notebooks, grade every exercise with the same checker.
+"""The instructor's grader: every submitted notebook runs sandboxed and is graded against the assignment.
 
-    python -m rotlib.grade SUB.ipynb ... [--json out.json] [--csv out.csv] [--timeout 60] [--memory-mb 4096]
-                                         [--hidden-variant N] [--jobs 2]
+    python -I -m rotlib.grade --assignment hw.toml --out grades/ [--jobs 2] [--timeout 120] [--memory-mb 2048]
+                              [--feedback md|html] [--secret-file FILE] [--force] [--no-sandbox] [--] SUB.ipynb ...
+    python -I -m rotlib.grade --assignment hw.toml --release students.txt --out release/
 
-Each notebook runs in a child process (nbclient and a fresh ipykernel) in an empty temporary folder,
-with a wall-clock limit (the whole process group is killed when it is hit) and a memory limit
-(RLIMIT_AS of the child and its kernel: an allocation beyond it raises MemoryError in the notebook). The variant seed
-comes from the notebook metadata ``{"rotlib": {"variant": seed, "chapter": stem}}`` and is forced on
-the kernel through ROTLIB_VARIANT (so ``set_variant`` in the notebook cannot change it). Every
-``check(id, answer)`` the notebook runs appends the answer to a log (ROTLIB_SUBMISSION_LOG); the
-grader re-checks the last answer of each exercise itself, so nothing the notebook prints or
-monkeypatches counts. Expected exercises: those of the metadata chapter plus any ``check("id"`` in
-the cells; one that was never answered scores 0 with the reason.
+The assignment file (assignment.py) says what is graded and how many points each exercise is worth; the
+submission's own cells and metadata change nothing (a deleted cell is an unanswered exercise). The
+student id is the file name (``alice.ipynb`` is alice's); their variant and a hidden variant come from
+that id and the instructor secret. ``--release`` writes each student's notebook.
 
-Hidden check (``--hidden-variant N``): the notebook runs a second time with variant N, which the
-student never saw; an exercise then scores 1 only when both runs are right, 0.5 when only the
-student's own variant is (typically a hard-coded number instead of code working from ``params``).
+Every notebook runs twice in a sandbox (sandbox.py): with the student's variant and with the hidden one
+(skipped only when the first run answered nothing). Inside, ``rotlib.exercises`` is sandbox_bank.py:
+statements and parameters of that variant, a ``check`` that only records the answer, no solutions. What
+comes back (a bounded report: run status, errors, the logged answers as plain data) is parsed
+defensively and judged here with the same checker as the notebook's ``check``: full points when both
+runs are right, half when only the student's own variant is (numbers typed in instead of computed).
 
-A notebook that cannot be read, raises, or runs out of time gets a score and a reason, never a
-crash of the grader; the exit code is 0 whenever grading completed. The notebooks' code runs with
-the grader's permissions (time and memory limits, no sandbox): grade untrusted submissions in a
-throw-away container or user account.
+Results: ``OUT/grades.csv`` (gradebook: student, points per exercise, total), ``OUT/grades.json``,
+``OUT/feedback/<student>.md`` (or .html), and a cache so that a re-run grades only new or changed files.
+Exit code 0 when every notebook was graded, 1 when some could not be (missing, not a regular file,
+unreadable, duplicate student id, sandbox failure), 2 for a usage error.
 """
 from __future__ import annotations
 
-import argparse
-import csv
-import json
 import os
-import pathlib
-import re
-import signal
-import subprocess
 import sys
-import tempfile
-import time
-from concurrent.futures import ThreadPoolExecutor
 
-CHECK_CALL = re.compile(r"""check\(\s*["']([A-Za-z0-9_-]+)["']""")
-PACKAGE_PARENT = str(pathlib.Path(__file__).resolve().parents[1])
+# The working folder is the submissions' folder: nothing may be imported from it (a planted sympy.py).
+sys.path[:] = [p for p in sys.path if p not in ("", ".", os.getcwd())]
+
+import argparse  # noqa: E402
+import csv  # noqa: E402
+import hashlib  # noqa: E402
+import html  # noqa: E402
+import json  # noqa: E402
+import pathlib  # noqa: E402
+import re  # noqa: E402
+import shutil  # noqa: E402
+import stat  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from concurrent.futures import Future, ThreadPoolExecutor, as_completed  # noqa: E402
+from typing import Any, TextIO  # noqa: E402
+
+from rotlib import assignment as assignments  # noqa: E402
+from rotlib import sandbox  # noqa: E402
+
+GRADER_VERSION = "2"
+MAX_NOTEBOOK_BYTES = 16 << 20
+NOT_GRADED = ("missing", "not-a-file", "too-large", "unreadable", "bad-name", "duplicate", "sandbox-failure")
+RUN_STATUSES = ("ok", "error", "timeout")
+SOLUTION_REACH = re.compile(r"\b(solution|solution_text|web_spec|spec_of|BANK|registry|_spec|bank_\w+|check_spec|"
+                            r"ROTLIB_SUBMISSION_LOG|ROTLIB_SANDBOX_BANK|answers\.py)\b")
+SANDBOX_ROOT = "/grading"
+Record = dict[str, Any]
 
 
-def read_notebook(path: pathlib.Path):
+# ---------------------------------------------------------------------------------------------------------
+# One notebook: read it safely, run it twice, parse what came back
+
+
+def read_submission(path: pathlib.Path) -> tuple[bytes | None, str | None]:
+    """The file's bytes, never through a symlink, only a regular file; else (None, status)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except FileNotFoundError:
+        return None, "missing"
+    except OSError:
+        return None, "not-a-file"  # ELOOP: a symlink
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            return None, "not-a-file"
+        if info.st_size > MAX_NOTEBOOK_BYTES:
+            return None, "too-large"
+        data = os.read(fd, MAX_NOTEBOOK_BYTES + 1)
+    finally:
+        os.close(fd)
+    return (data, None) if len(data) <= MAX_NOTEBOOK_BYTES else (None, "too-large")
+
+
+def code_sources(data: bytes) -> list[str] | None:
+    """Code cell sources of a valid notebook, or None (no message: a file's content is never quoted)."""
     import nbformat
 
-    return nbformat.read(str(path), as_version=4)
+    try:
+        nb = nbformat.reads(data.decode("utf-8"), as_version=4)
+        nbformat.validate(nb)
+    except Exception:
+        return None
+    return [str(cell.get("source", "")) for cell in nb.cells if cell.get("cell_type") == "code"]
 
 
-def notebook_meta(nb) -> tuple[int, str | None, list[str]]:
-    """(variant, chapter, notes) from the notebook metadata."""
-    notes = []
-    meta = nb.metadata.get("rotlib", {}) if isinstance(nb.metadata.get("rotlib", {}), dict) else {}
-    variant = meta.get("variant", 0)
-    if isinstance(variant, bool) or not isinstance(variant, int) or variant < 0:
-        notes.append(f"metadata rotlib.variant {variant!r} is not a non-negative integer; graded as variant 0")
-        variant = 0
-    if "variant" not in meta:
-        notes.append("no rotlib.variant in the notebook metadata; graded as variant 0")
-    chapter = meta.get("chapter")
-    return variant, chapter if isinstance(chapter, str) else None, notes
-
-
-def expected_exercises(nb, chapter) -> tuple[list[str], list[str]]:
+def bank_data(variant: int) -> dict[str, Any]:
+    """What sandbox_bank.py offers for one variant: statements, parameters, titles; no answers."""
     import rotlib.exercises as ex
 
-    notes, expected = [], []
-    if chapter is not None:
+    exercises = {i: {"title": ex.title(i), "chapter": ex.chapter(i), "statement": ex.statement(i, variant),
+                     "params": ex.params(i, variant)} for i in ex.ids()}
+    return {"variant": variant, "chapters": list(ex.CHAPTERS), "exercises": exercises}
+
+
+def build_site(root: pathlib.Path) -> pathlib.Path:
+    """A read-only copy of rotlib whose ``exercises`` package is sandbox_bank.py (+ modules without answers)."""
+    source = pathlib.Path(__file__).resolve().parent
+    package = root / "site" / "rotlib"
+    (package / "exercises").mkdir(parents=True)
+    for module in source.glob("*.py"):
+        shutil.copyfile(module, package / module.name)
+    shutil.copyfile(source / "exercises" / "sandbox_bank.py", package / "exercises" / "__init__.py")
+    for name in ("answer_data.py", "parsing.py"):
+        shutil.copyfile(source / "exercises" / name, package / "exercises" / name)
+    for path in [*package.rglob("*"), package, package.parent]:
+        path.chmod(0o555 if path.is_dir() else 0o444)
+    return package.parent
+
+
+RUNNER = "import sys; sys.path[:0] = [sys.argv[1]]; from rotlib.notebook_runner import main; sys.exit(main(sys.argv[2:]))"
+
+
+def run_variant(data: bytes, variant: int, site: pathlib.Path, options: argparse.Namespace) -> Record:
+    """Run the notebook once with ``variant``: {'status', 'errors', 'answers', 'seconds', 'notes'}."""
+    with tempfile.TemporaryDirectory(prefix="rotlib-run-") as scratch:
+        inputs = pathlib.Path(scratch, "input")
+        inputs.mkdir()
+        (inputs / "notebook.ipynb").write_bytes(data)
+        (inputs / "bank.json").write_text(json.dumps(bank_data(variant)))
+        for path in (inputs, *inputs.iterdir()):
+            path.chmod(0o555 if path.is_dir() else 0o444)
+        pathlib.Path(scratch).chmod(0o755)
+        if options.sandboxed:
+            site_path, input_path, tmp = f"{SANDBOX_ROOT}/site", f"{SANDBOX_ROOT}/input", "/tmp"
+            binds = [(sys.prefix, sys.prefix), (os.path.realpath(sys.base_prefix), os.path.realpath(sys.base_prefix)),
+                     (str(site), site_path), (str(inputs), input_path)]
+            workdir = None
+        else:
+            work = pathlib.Path(scratch, "work")
+            work.mkdir()
+            site_path, input_path, tmp, binds, workdir = str(site), str(inputs), str(work), [], str(work)
+        env = {"PATH": f"{os.path.dirname(sys.executable)}:/usr/bin:/bin", "HOME": tmp, "LANG": "C.UTF-8",
+               "PYTHONPATH": site_path, "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{tmp}/.mpl",
+               "JUPYTER_RUNTIME_DIR": f"{tmp}/.jupyter", "IPYTHONDIR": f"{tmp}/.ipython", "JUPYTER_PLATFORM_DIRS": "1",
+               "ROTLIB_VARIANT": str(variant), "ROTLIB_SANDBOX_BANK": f"{input_path}/bank.json",
+               "ROTLIB_SUBMISSION_LOG": f"{tmp}/answers.jsonl"}
+        limits = sandbox.Limits(wall_seconds=options.timeout + 30, cpu_seconds=int(options.timeout) + 30,
+                                memory_mb=options.memory_mb)
+        command = [sys.executable, "-I", "-c", RUNNER, site_path, f"{input_path}/notebook.ipynb", "{report_fd}",
+                   str(options.timeout)]
+        outcome = sandbox.run(command, binds, limits, env, sandbox=options.sandboxed, workdir=workdir)
+    return parse_outcome(outcome, options.timeout)
+
+
+def parse_outcome(outcome: sandbox.Outcome, timeout: float) -> Record:
+    """The run's report, trusted only after a normal exit, parsed defensively; answers: id -> plain answer."""
+    notes = ["the memory limit was reached"] if outcome.memory_limit_hit else []
+    run: Record = {"status": "crashed", "errors": [], "answers": {}, "seconds": outcome.seconds, "notes": notes}
+    if outcome.returncode is None:
+        run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up)"])
+        return run
+    if outcome.report is None and outcome.output_tail.startswith("bwrap:"):
+        run.update(status="sandbox-failure", errors=["the sandbox could not start"])
+        return run
+    report = None
+    if outcome.returncode == 0 and outcome.report:
         try:
-            expected = ex.for_chapter(chapter)
-        except KeyError:
-            notes.append(f"unknown chapter {chapter!r} in the metadata")
-    for cell in nb.cells:
-        if cell.get("cell_type") == "code":
-            for exercise_id in CHECK_CALL.findall(cell.get("source", "")):
-                if exercise_id in ex.BANK and exercise_id not in expected:
-                    expected.append(exercise_id)
-                elif exercise_id not in ex.BANK:
-                    notes.append(f"check({exercise_id!r}) names no exercise")
-    return expected, notes
-
-
-DEFAULT_MEMORY_MB = 4096
-
-
-def run_notebook(path: pathlib.Path, variant: int, timeout: float, memory_mb: int = DEFAULT_MEMORY_MB) -> dict:
-    """Execute in a child process; returns status ('ok' | 'error' | 'timeout' | 'crash'), answers, errors."""
-    with tempfile.TemporaryDirectory(prefix="rotlib-grade-") as workdir:
-        log, report = pathlib.Path(workdir, "answers.jsonl"), pathlib.Path(workdir, "report.json")
-        env = dict(os.environ)
-        env.update({"ROTLIB_VARIANT": str(variant), "ROTLIB_SUBMISSION_LOG": str(log),
-                    "PYTHONPATH": os.pathsep.join(filter(None, [PACKAGE_PARENT, env.get("PYTHONPATH")])),
-                    "MPLBACKEND": "Agg"})
-        command = [sys.executable, "-m", "rotlib.grade", "--run-one", str(path.resolve()), str(report),
-                   "--timeout", str(timeout), "--memory-mb", str(memory_mb)]
-        started = time.monotonic()
-        child = subprocess.Popen(command, cwd=workdir, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                 start_new_session=True)
+            report = json.loads(outcome.report)
+        except (ValueError, RecursionError):
+            report = None
+    if not isinstance(report, dict) or report.get("status") not in RUN_STATUSES:
+        why = "out of memory" if outcome.memory_limit_hit else f"exit code {outcome.returncode}"
+        run["errors"] = [f"the run ended abnormally ({why}) and left no valid report; nothing from it counts"]
+        return run
+    errors, log = report.get("errors"), report.get("log")
+    run["status"] = report["status"]
+    run["errors"] = [str(e)[:300] for e in errors[:20]] if isinstance(errors, list) else []
+    for line in log if isinstance(log, list) else []:
         try:
-            _, stderr = child.communicate(timeout=timeout + 15)  # + kernel start-up and shut-down
-            status = None
-        except subprocess.TimeoutExpired:
-            os.killpg(child.pid, signal.SIGKILL)
-            _, stderr = child.communicate()
-            status = "timeout"
-        seconds = time.monotonic() - started
-        answers = read_log(log)
-        result = json.loads(report.read_text()) if report.exists() else {}
-    if status is None:
-        status = result.get("status", "crash")
-    if status == "crash":
-        last = (stderr or b"").decode(errors="replace").strip().splitlines()[-1:]
-        result["errors"] = [f"the notebook runner failed: {last[0] if last else 'no report'}"[:300]]
-    return {"status": status, "answers": answers, "errors": result.get("errors", []), "seconds": round(seconds, 2)}
+            entry = json.loads(str(line)[:sandbox_line_limit()])
+        except (ValueError, RecursionError):
+            continue
+        if isinstance(entry, dict) and isinstance(entry.get("id"), str) and isinstance(entry.get("answer"), dict):
+            run["answers"][entry["id"][:80]] = entry["answer"]
+    return run
 
 
-def read_log(log: pathlib.Path) -> dict:
-    """Last logged answer per exercise id."""
-    answers = {}
-    if log.exists():
-        for line in log.read_text(encoding="utf-8", errors="replace").splitlines():
-            try:
-                entry = json.loads(line)
-                answers[str(entry["id"])] = entry
-            except (ValueError, KeyError, TypeError):
-                continue
-    return answers
+def sandbox_line_limit() -> int:
+    from rotlib.notebook_runner import LINE_BYTES
+
+    return LINE_BYTES
 
 
-def limit_memory(memory_mb: int) -> None:
-    """Cap this process's address space (inherited by the kernel it starts); no-op where unsupported."""
-    try:
-        import resource
-    except ImportError:  # not on Windows
-        return
-    limit = memory_mb * 1024 * 1024
-    hard = resource.getrlimit(resource.RLIMIT_AS)[1]
-    if hard != resource.RLIM_INFINITY:
-        limit = min(limit, hard)
-    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+def collect(path: pathlib.Path, student: str, task: Record, site: pathlib.Path, options: argparse.Namespace) -> Record:
+    """Read and run one notebook (the slow part, in a worker thread); scoring happens in score()."""
+    record: Record = {"student": student, "notebook": path.name, "status": "ok", "notes": [], "errors": [],
+                      "seconds": 0.0, "runs": {}, "isolation": "bubblewrap" if options.sandboxed else "none", **task}
+    data, problem = read_submission(path)
+    if data is None:
+        record["status"] = problem
+        record["notes"].append({"missing": "no such file", "not-a-file": "not a regular file (a symlink, a folder, "
+                                "a device...): not read", "too-large": f"larger than {MAX_NOTEBOOK_BYTES >> 20} MiB"}
+                               [problem or "missing"])
+        return record
+    record["sha256"] = hashlib.sha256(data).hexdigest()
+    sources = code_sources(data)
+    if sources is None:
+        record["status"] = "unreadable"
+        record["notes"].append("not a valid Jupyter notebook (nbformat 4)")
+        return record
+    reaches = sorted({m.group(1) for source in sources for m in SOLUTION_REACH.finditer(source)})
+    if reaches:
+        record["notes"].append("flagged: the code reaches for reference solutions or grader internals "
+                               f"({', '.join(reaches[:6])}); they are not available while grading")
+    for role in ("variant", "hidden_variant"):
+        if role == "hidden_variant" and not record["runs"]["variant"]["answers"]:
+            record["notes"].append("the hidden run was skipped: the first run recorded no answer")
+            break
+        run = run_variant(data, task[role], site, options)
+        record["runs"][role] = run
+        record["seconds"] = round(record["seconds"] + run["seconds"], 2)
+        if run["status"] == "sandbox-failure":
+            record["status"] = "sandbox-failure"
+            break
+    first = record["runs"]["variant"]
+    if record["status"] != "sandbox-failure":
+        record["status"] = first["status"]
+    record["errors"] = first["errors"]
+    record["notes"] += first["notes"]
+    return record
 
 
-def run_one(path: str, report: str, timeout: float, memory_mb: int = DEFAULT_MEMORY_MB) -> int:
-    """Child process: execute the notebook, write {'status', 'errors'}."""
-    limit_memory(memory_mb)
-    from nbclient import NotebookClient
-    from nbclient.exceptions import CellTimeoutError, DeadKernelError
-
-    status, errors = "ok", []
-    try:
-        nb = read_notebook(pathlib.Path(path))
-        client = NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,
-                                resources={"metadata": {"path": os.getcwd()}})
-        client.execute()
-        for index, cell in enumerate(nb.cells):
-            for output in cell.get("outputs", []):
-                if output.get("output_type") == "error":
-                    errors.append(f"cell {index}: {output.get('ename')}: {str(output.get('evalue'))[:200]}")
-        status = "error" if errors else "ok"
-    except CellTimeoutError:
-        status, errors = "timeout", [f"a cell ran longer than {timeout:g} s"]
-    except DeadKernelError as error:
-        status, errors = "error", [f"the kernel died: {error}"[:300]]
-    except Exception as error:
-        status, errors = "error", [f"{type(error).__name__}: {error}"[:300]]
-    pathlib.Path(report).write_text(json.dumps({"status": status, "errors": errors}))
-    return 0
+# ---------------------------------------------------------------------------------------------------------
+# Scoring (main thread: the symbolic check uses an alarm)
 
 
-def grade_answers(expected: list[str], variant: int, run: dict) -> dict:
-    """id -> {correct, score, feedback, hint, reason} from one run's answers."""
-    from rotlib.exercises.checker import check_spec
+def judge(run: Record | None, exercise_id: str, variant: int) -> tuple[bool, str, str | None]:
+    from rotlib.exercises.checker import check_plain
     from rotlib.exercises.registry import spec_of
 
-    graded = {}
-    for exercise_id in expected:
-        entry = run["answers"].get(exercise_id)
-        if entry is None:
-            stopped = {"timeout": "the notebook ran out of time before", "error": "an error stopped the notebook before",
-                       "crash": "the notebook could not run to"}.get(run["status"], "the notebook never reached")
-            graded[exercise_id] = {"correct": False, "feedback": "", "hint": None,
-                                   "reason": f"no answer: check(\"{exercise_id}\", ...) never ran ({stopped} it)"
-                                   if run["status"] != "ok" else f"no answer: check(\"{exercise_id}\", ...) never ran"}
-            continue
-        if "unreadable" in entry:
-            graded[exercise_id] = {"correct": False, "feedback": "", "hint": "type",
-                                   "reason": f"the answer is a {entry['unreadable']}, which cannot be graded"}
-            continue
-        result = check_spec(spec_of(exercise_id, variant), entry.get("value"))
-        graded[exercise_id] = {"correct": result.correct, "feedback": result.feedback, "hint": result.hint,
-                               "reason": "correct" if result.correct else result.feedback}
-    return graded
+    if run is None:
+        return False, "not run", None
+    node = run["answers"].get(exercise_id)
+    if node is None:
+        stopped = {"timeout": " (the notebook ran out of time before it)", "crashed": " (the run ended abnormally)",
+                   "error": ""}.get(run["status"], "")
+        return False, f"no answer: check(\"{exercise_id}\", ...) never ran{stopped}", "missing"
+    result = check_plain(spec_of(exercise_id, variant), node)
+    return result.correct, result.feedback, result.hint
 
 
-def collect(path: pathlib.Path, timeout: float, hidden_variant: int | None = None,
-            memory_mb: int = DEFAULT_MEMORY_MB) -> dict:
-    """Read the notebook and run it (and, with a hidden variant, run it again): the slow part."""
-    record = {"notebook": str(path), "variant": 0, "chapter": None, "status": "ok", "score": 0.0, "max_score": 0,
-              "notes": [], "errors": [], "seconds": 0.0, "exercises": [], "expected": [], "runs": {}}
-    if not path.is_file():
-        record.update(status="missing", notes=["no such file"])
-        return record
-    try:
-        nb = read_notebook(path)
-    except Exception as error:
-        record.update(status="unreadable", notes=[f"cannot read the notebook: {type(error).__name__}: {error}"[:300]])
-        return record
-    variant, chapter, notes = notebook_meta(nb)
-    expected, more = expected_exercises(nb, chapter)
-    record.update(variant=variant, chapter=chapter, notes=notes + more, max_score=len(expected), expected=expected)
-    if not expected:
-        record["status"] = "no-exercises"
-        record["notes"].append("no exercises found (no rotlib.chapter metadata and no check(...) calls)")
-        return record
-    run = run_notebook(path, variant, timeout, memory_mb)
-    record.update(status=run["status"], errors=run["errors"], seconds=run["seconds"])
-    record["runs"][variant] = run
-    if hidden_variant is not None and hidden_variant != variant:
-        record["runs"][hidden_variant] = run_notebook(path, hidden_variant, timeout, memory_mb)
-        record["seconds"] = round(record["seconds"] + record["runs"][hidden_variant]["seconds"], 2)
-    return record
+def expected_text(exercise_id: str, variant: int) -> str:
+    import numpy as np
+
+    import rotlib.exercises as ex
+
+    value = ex.solution(exercise_id, variant)
+    if isinstance(value, str):
+        return value
+    return str(np.round(np.asarray(value, float), 4).tolist())
 
 
-def score(record: dict) -> dict:
-    """Grade the collected answers (in the main thread, where the symbolic check has its time limit)."""
-    expected, runs, variant = record.pop("expected"), record.pop("runs"), record["variant"]
-    if not runs:
-        return record
-    graded = grade_answers(expected, variant, runs[variant])
-    hidden_variant = next((seed for seed in runs if seed != variant), None)
-    hidden = grade_answers(expected, hidden_variant, runs[hidden_variant]) if hidden_variant is not None else None
-    for exercise_id in expected:
-        row = {"id": exercise_id, **graded[exercise_id]}
-        row["score"] = 1.0 if row["correct"] else 0.0
-        if hidden is not None:
-            row["hidden_correct"] = hidden[exercise_id]["correct"]
-            if row["correct"] and not row["hidden_correct"]:
-                row["score"] = 0.5
-                row["reason"] = (f"right for variant {variant} but wrong for a hidden variant: compute the answer from "
-                                 "params(...) instead of typing numbers")
+def score(record: Record, assignment: assignments.Assignment) -> Record:
+    runs = record.pop("runs", {})
+    record["exercises"], record["score"], record["max_score"] = [], 0.0, assignment.max_score
+    graded = record["status"] not in NOT_GRADED
+    for exercise_id, points in assignment.points.items():
+        row: Record = {"id": exercise_id, "max_points": points, "points": 0.0, "correct": False, "hidden_correct": False,
+                       "hint": None, "feedback": "not graded", "expected": ""}
+        if graded:
+            correct, feedback, hint = judge(runs.get("variant"), exercise_id, record["variant"])
+            hidden = judge(runs.get("hidden_variant"), exercise_id, record["hidden_variant"])[0] if correct else False
+            if correct and not hidden:
+                feedback = ("right for your variant but not when the grader ran your notebook with other numbers: "
+                            "compute the answer from params(...) instead of typing numbers")
+            row.update(correct=correct, hidden_correct=hidden, hint=hint, feedback=feedback,
+                       points=points if correct and hidden else points / 2 if correct else 0.0,
+                       expected=expected_text(exercise_id, record["variant"]))
         record["exercises"].append(row)
-    record["score"] = sum(row["score"] for row in record["exercises"])
+    record["score"] = sum(row["points"] for row in record["exercises"])
     return record
 
 
-def grade_notebook(path: pathlib.Path, timeout: float, hidden_variant: int | None = None,
-                   memory_mb: int = DEFAULT_MEMORY_MB) -> dict:
-    """Run and grade one notebook; always returns a record with a status and a score."""
-    return score(collect(path, timeout, hidden_variant, memory_mb))
+# ---------------------------------------------------------------------------------------------------------
+# Outputs
 
 
-def print_table(records: list[dict], stream=sys.stdout) -> None:
-    print(f"{'notebook':40} {'variant':>7} {'status':>12} {'score':>9}", file=stream)
-    for record in records:
-        name = pathlib.Path(record["notebook"]).name[:40]
-        print(f"{name:40} {record['variant']:>7} {record['status']:>12} {record['score']:>5g}/{record['max_score']:<3}",
-              file=stream)
-        for row in record["exercises"]:
-            mark = {1.0: "ok", 0.5: "half"}.get(row["score"], "--")
-            print(f"    {row['id']:30} {mark:>4}  {row['reason'][:90]}", file=stream)
-        for line in record["notes"] + record["errors"]:
-            print(f"    ! {line[:110]}", file=stream)
+def csv_cell(value: object) -> str:
+    text = str(value)
+    return "'" + text if text[:1] in ("=", "+", "-", "@", "\t", "\r") else text
 
 
-def write_csv(records: list[dict], path: str) -> None:
+def write_gradebook(records: list[Record], assignment: assignments.Assignment, path: pathlib.Path) -> None:
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["notebook", "variant", "status", "exercise", "score", "max", "correct", "hint", "reason"])
+        writer.writerow(["student", *assignment.points, "total", "max", "status"])
         for record in records:
-            if not record["exercises"]:
-                writer.writerow([record["notebook"], record["variant"], record["status"], "", 0, record["max_score"],
-                                 "", "", "; ".join(record["notes"] + record["errors"])])
-            for row in record["exercises"]:
-                writer.writerow([record["notebook"], record["variant"], record["status"], row["id"], row["score"], 1,
-                                 row["correct"], row["hint"] or "", row["reason"]])
+            points = {row["id"]: row["points"] for row in record["exercises"]}
+            writer.writerow([csv_cell(record["student"]), *(f"{points.get(i, 0.0):g}" for i in assignment.points),
+                             f"{record['score']:g}", f"{assignment.max_score:g}", record["status"]])
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["--run-one"]:
-        child = argparse.ArgumentParser()
-        child.add_argument("--run-one", nargs=2, metavar=("NOTEBOOK", "REPORT"))
-        child.add_argument("--timeout", type=float, default=60)
-        child.add_argument("--memory-mb", type=int, default=DEFAULT_MEMORY_MB)
-        args = child.parse_args(argv)
-        return run_one(args.run_one[0], args.run_one[1], args.timeout, args.memory_mb)
-    parser = argparse.ArgumentParser(prog="python -m rotlib.grade", description="Grade rotlib exercise notebooks.")
-    parser.add_argument("notebooks", nargs="+", help="submitted .ipynb files")
-    parser.add_argument("--json", help="write the full results as JSON here")
-    parser.add_argument("--csv", help="write one row per exercise as CSV here")
-    parser.add_argument("--timeout", type=float, default=60, help="seconds each notebook may run (default 60)")
-    parser.add_argument("--memory-mb", type=int, default=DEFAULT_MEMORY_MB,
-                        help=f"address-space limit of each notebook's process and kernel, in MiB (default {DEFAULT_MEMORY_MB})")
-    parser.add_argument("--hidden-variant", type=int, default=None,
-                        help="also run every notebook with this variant and require it to be right there too")
-    parser.add_argument("--jobs", type=int, default=1, help="notebooks run at the same time (default 1)")
-    args = parser.parse_args(argv)
-    if args.timeout <= 0:
-        parser.error("--timeout must be positive")
-    if args.jobs < 1:
-        parser.error("--jobs must be at least 1")
-    if args.memory_mb < 256:
-        parser.error("--memory-mb must be at least 256 (a kernel with numpy needs that much)")
+def feedback_text(record: Record, assignment: assignments.Assignment, as_html: bool) -> str:
+    esc = html.escape if as_html else (lambda text: str(text).replace("\n", " "))
+    lines = [f"# {esc(assignment.name)}: {esc(record['student'])}", "",
+             f"**Score: {record['score']:g} / {record['max_score']:g}** (status: {record['status']})", ""]
+    for row in record["exercises"]:
+        verdict = "correct" if row["points"] == row["max_points"] else "half" if row["points"] else "not correct"
+        lines += [f"## {esc(row['id'])}: {verdict} ({row['points']:g} / {row['max_points']:g})", "",
+                  f"- Feedback: {esc(row['feedback'])}"]
+        if row["hint"]:
+            lines.append(f"- Hint: {esc(row['hint'])}")
+        if row["expected"] and not row["correct"]:
+            lines.append(f"- Expected: `{esc(row['expected'])}`")
+        lines.append("")
+    for note in record["notes"] + record["errors"]:
+        lines.append(f"- Note: {esc(note)}")
+    if not as_html:
+        return "\n".join(lines) + "\n"
+    body = []
+    for line in lines:
+        if line.startswith("## "):
+            body.append(f"<h2>{line[3:]}</h2>")
+        elif line.startswith("# "):
+            body.append(f"<h1>{line[2:]}</h1>")
+        elif line.startswith("- "):
+            body.append(f"<p>{line[2:]}</p>")
+        elif line:
+            body.append(f"<p>{line.replace('**', '')}</p>")
+    return "<!doctype html><meta charset=utf-8><title>Feedback</title>\n" + "\n".join(body) + "\n"
 
-    def run(name):
-        return collect(pathlib.Path(name), args.timeout, args.hidden_variant, args.memory_mb)
 
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:  # the work happens in child processes
-        collected = list(pool.map(run, args.notebooks))
-    records = [score(record) for record in collected]
-    print_table(records)
-    if args.json:
-        pathlib.Path(args.json).write_text(json.dumps({"timeout": args.timeout, "hidden_variant": args.hidden_variant,
-                                                       "notebooks": records}, indent=1))
-    if args.csv:
-        write_csv(records, args.csv)
-    return 0
+def write_outputs(records: list[Record], assignment: assignments.Assignment, out: pathlib.Path,
+                  options: argparse.Namespace) -> None:
+    write_gradebook(records, assignment, out / "grades.csv")
+    (out / "grades.json").write_text(json.dumps({"assignment": assignment.name, "isolation": records[0]["isolation"]
+                                                 if records else "", "notebooks": records}, indent=1))
+    feedback = out / "feedback"
+    feedback.mkdir(exist_ok=True)
+    for record in records:
+        if assignments.STUDENT_ID.fullmatch(record["student"]) and record["status"] != "duplicate":
+            suffix = "html" if options.feedback == "html" else "md"
+            name = record["student"].lstrip("-.") or "student"
+            (feedback / f"{name}.{suffix}").write_text(feedback_text(record, assignment, options.feedback == "html"))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The batch
+
+
+def cache_key(data_digest: str, task: Record, assignment: assignments.Assignment, salt: str,
+              options: argparse.Namespace) -> str:
+    parts = [GRADER_VERSION, assignment.digest, salt, task["student"], data_digest, str(options.timeout),
+             str(options.memory_mb), str(options.sandboxed)]
+    return hashlib.sha256("\0".join(parts).encode()).hexdigest()
+
+
+def load_cache(path: pathlib.Path) -> dict[str, Record]:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def progress(done: int, total: int, started: float, name: str, stream: TextIO) -> None:
+    elapsed = time.monotonic() - started
+    eta = elapsed / done * (total - done) if done else 0.0
+    bar = "#" * (20 * done // max(total, 1))
+    print(f"\r[{bar:20}] {done}/{total}  {elapsed:5.0f} s elapsed  ETA {eta:5.0f} s  {name[:40]:40}", end="",
+          file=stream, flush=True)
+    if done == total:
+        print(file=stream)
+
+
+def student_of(path: pathlib.Path) -> str | None:
+    stem = path.name[:-len(".ipynb")] if path.name.endswith(".ipynb") else path.name
+    return stem if assignments.STUDENT_ID.fullmatch(stem) else None
+
+
+def grade_batch(paths: list[pathlib.Path], assignment: assignments.Assignment, secret: bytes, out: pathlib.Path,
+                options: argparse.Namespace) -> list[Record]:
+    salt = assignments.cache_salt(secret)
+    cache_file = out / ".grade-cache.json"
+    cache = {} if options.force else load_cache(cache_file)
+    records: list[Record | None] = [None] * len(paths)
+    pending: dict[int, Future[Record]] = {}
+    seen: set[str] = set()
+    started, done = time.monotonic(), 0
+    with tempfile.TemporaryDirectory(prefix="rotlib-grade-") as root, \
+            ThreadPoolExecutor(max_workers=options.jobs) as pool:
+        pathlib.Path(root).chmod(0o755)
+        site = build_site(pathlib.Path(root))
+        for index, path in enumerate(paths):
+            student = student_of(path)
+            base: Record = {"student": student or path.name[:80], "notebook": path.name[:200], "notes": [], "errors": [],
+                            "seconds": 0.0, "variant": None, "hidden_variant": None,
+                            "isolation": "bubblewrap" if options.sandboxed else "none"}
+            if student is None or student in seen:
+                base.update(status="bad-name" if student is None else "duplicate",
+                            notes=["the file name is not a student id (letters, digits, . _ @ + -)" if student is None
+                                   else "another file has the same student id; graded only once"])
+                records[index] = score(base, assignment)
+                continue
+            seen.add(student)
+            own, hidden = assignments.variants(assignment, secret, student)
+            task = {"variant": own, "hidden_variant": hidden}
+            data, _ = read_submission(path)
+            key = cache_key(hashlib.sha256(data).hexdigest(), {**task, "student": student}, assignment, salt,
+                            options) if data is not None else ""
+            if key and isinstance(cache.get(key), dict):
+                records[index] = {**cache[key], "cached": True}
+                continue
+            pending[index] = pool.submit(collect, path, student, task, site, options)
+        total = len(paths)
+        done = total - len(pending)
+        indices = {future: index for index, future in pending.items()}
+        for future in as_completed(indices):
+            index = indices[future]
+            try:
+                record = score(future.result(), assignment)
+            except Exception as error:  # a defect here must cost one notebook, never the batch
+                record = score({"student": student_of(paths[index]) or paths[index].name, "notebook": paths[index].name,
+                                "status": "sandbox-failure", "notes": [f"grader error: {type(error).__name__}"],
+                                "errors": [], "seconds": 0.0, "variant": None, "hidden_variant": None,
+                                "isolation": "none"}, assignment)
+            records[index] = record
+            done += 1
+            progress(done, total, started, paths[index].name, sys.stderr)
+            if record["status"] not in NOT_GRADED and record.get("sha256"):
+                cache[cache_key(record["sha256"], record, assignment, salt, options)] = record
+    final = [r for r in records if r is not None]
+    cache_file.write_text(json.dumps(cache))
+    return final
+
+
+def print_summary(records: list[Record], stream: TextIO) -> None:
+    print(f"{'student':30} {'status':>16} {'score':>11}", file=stream)
+    for record in records:
+        print(f"{record['student'][:30]:30} {record['status']:>16} {record['score']:>5g}/{record['max_score']:<5g}",
+              file=stream)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Command line
+
+VALUE_OPTIONS = ("--assignment", "--out", "--jobs", "--timeout", "--memory-mb", "--feedback", "--secret-file",
+                 "--release")
+FLAG_OPTIONS = ("--force", "--no-sandbox", "-h", "--help")
+
+
+def split_arguments(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(options, notebooks): a file name starting with '-' (like '-dash.ipynb') is a notebook, not an option."""
+    options: list[str] = []
+    notebooks: list[str] = []
+    items = iter(argv)
+    for item in items:
+        if item == "--":
+            notebooks += list(items)
+        elif item in VALUE_OPTIONS:
+            options += [item, next(items, "")]
+        elif item.split("=", 1)[0] in VALUE_OPTIONS or item in FLAG_OPTIONS:
+            options.append(item)
+        elif item.startswith("-") and not item.endswith(".ipynb") and not os.path.lexists(item):
+            options.append(item)  # an unknown option: argparse says so
+        else:
+            notebooks.append(item)
+    return options, notebooks
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -I -m rotlib.grade", allow_abbrev=False,
+                                description="Grade rotlib exercise notebooks against an assignment, each in a sandbox.")
+    p.add_argument("--assignment", required=True, help="the assignment file (TOML or JSON; see rotlib/assignment.py)")
+    p.add_argument("--out", required=True, help="folder for grades.csv, grades.json, feedback/ (or released notebooks)")
+    p.add_argument("--release", metavar="STUDENTS", help="write one notebook per student id (one id a line) into --out")
+    p.add_argument("--secret-file", help=f"file holding the instructor secret (else ${assignments.SECRET_ENV})")
+    p.add_argument("--jobs", type=int, default=1, help="notebooks graded at the same time (default 1)")
+    p.add_argument("--timeout", type=float, default=120, help="seconds each run of a notebook may take (default 120)")
+    p.add_argument("--memory-mb", type=int, default=2048,
+                   help="memory of each notebook's processes together, in MiB (default 2048)")
+    p.add_argument("--feedback", choices=("md", "html"), default="md", help="feedback file format (default md)")
+    p.add_argument("--force", action="store_true", help="grade everything again (ignore the cache)")
+    p.add_argument("--no-sandbox", action="store_true", help="run notebooks without bubblewrap (trusted input only)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    option_args, notebooks = split_arguments(list(sys.argv[1:] if argv is None else argv))
+    p = parser()
+    options = p.parse_args(option_args)
+    if options.jobs < 1 or options.timeout <= 0 or options.memory_mb < 256:
+        p.error("--jobs must be >= 1, --timeout > 0 and --memory-mb >= 256 (a kernel with numpy needs that much)")
+    try:
+        assignment = assignments.load(options.assignment)
+        secret = assignments.load_secret(options.secret_file)
+    except (OSError, ValueError) as error:
+        p.error(str(error))
+    out = pathlib.Path(options.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if options.release:
+        students = [s.strip() for s in pathlib.Path(options.release).read_text().splitlines() if s.strip()]
+        try:
+            written = assignments.release(assignment, secret, students, out)
+        except ValueError as error:
+            p.error(str(error))
+        print(f"wrote {len(written)} notebooks to {out}")
+        return 0
+    if not notebooks:
+        p.error("no notebooks to grade")
+    problem = None if options.no_sandbox else sandbox.bubblewrap_problem()
+    options.sandboxed = not options.no_sandbox and problem is None
+    if not options.sandboxed:
+        banner = "!" * 100
+        why = problem or "--no-sandbox was given"
+        print(f"{banner}\nWARNING: NOTEBOOKS RUN WITHOUT A SANDBOX ({why}).\nThey run as this user, can read and "
+              "write your files and use the network; only time, memory and output are limited.\n"
+              f"Install bubblewrap (apt-get install bubblewrap) and run as root to sandbox them.\n{banner}",
+              file=sys.stderr)
+    records = grade_batch([pathlib.Path(n) for n in notebooks], assignment, secret, out, options)
+    write_outputs(records, assignment, out, options)
+    print_summary(records, sys.stdout)
+    failed = [r["notebook"] for r in records if r["status"] in NOT_GRADED]
+    if failed:
+        print(f"{len(failed)} of {len(records)} notebooks could not be graded: {', '.join(failed[:10])}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -27,7 +27,6 @@ from .notebook import notebook_cells, notebook_setup_cells, show
 from .text import tidy_markdown
 
 VARIANT_ENV = "ROTLIB_VARIANT"
-SUBMISSION_LOG_ENV = "ROTLIB_SUBMISSION_LOG"
 _state = {"variant": 0}
 _submissions: list[dict] = []
 
@@ -107,7 +106,7 @@ def check(exercise_id: str, answer, seed=None) -> CheckResult:
     """Judge ``answer`` for exercise ``exercise_id``; never raises for a bad answer (unknown id: KeyError).
 
     In a notebook the returned result displays as a one-line verdict with the hint. The answer is
-    recorded before it is judged (the grader re-checks it; see rotlib/grade.py)."""
+    recorded (``submissions()``); while grading, sandbox_bank.py stands in for this module."""
     get(exercise_id)
     seed = _seed(seed)
     entry = _record(exercise_id, seed, answer)
@@ -132,13 +131,6 @@ def _answer_json(answer):
 
 def _record(exercise_id, seed, answer) -> dict:
     entry = {"id": exercise_id, "seed": seed, **_answer_json(answer)}
-    path = os.environ.get(SUBMISSION_LOG_ENV)
-    if path:
-        try:
-            with open(path, "a", encoding="utf-8") as log:
-                log.write(json.dumps(entry, allow_nan=True) + "\n")
-        except OSError:
-            pass
     _submissions.append(entry)
     return entry
 

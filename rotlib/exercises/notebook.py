@@ -5,8 +5,10 @@ any variant), ``answer = None  # ...`` and ``check(id, answer)``, whose result d
 """
 from __future__ import annotations
 
+from typing import Any
 
-def notebook_setup_cells(variant: int = 0) -> list:
+
+def notebook_setup_cells(variant: int = 0) -> list[Any]:
     """Imports and ``set_variant``; the notebook metadata ``rotlib.variant`` should hold the same seed."""
     import nbformat  # only the notebook exporter needs it
 
@@ -21,7 +23,7 @@ def notebook_setup_cells(variant: int = 0) -> list:
     return [nbformat.v4.new_code_cell(text, metadata={"tags": ["rotlib-setup"]})]
 
 
-def notebook_cells(exercise_id: str, seed: int | None = None) -> list:
+def notebook_cells(exercise_id: str, seed: int | None = None) -> list[Any]:
     """Markdown statement + an empty answer cell with its ``check`` call, for one exercise."""
     import nbformat
 
@@ -39,13 +41,13 @@ def notebook_cells(exercise_id: str, seed: int | None = None) -> list:
             nbformat.v4.new_code_cell(code, metadata={**meta, "tags": ["rotlib-answer"]})]
 
 
-def spec_expect(exercise_id: str, seed) -> str:
+def spec_expect(exercise_id: str, seed: int | None) -> str:
     from . import web_spec
 
-    return web_spec(exercise_id, seed)["expect"]
+    return str(web_spec(exercise_id, seed)["expect"])
 
 
-def show(exercise_id: str, seed: int | None = None):
+def show(exercise_id: str, seed: int | None = None) -> None:
     """Display the statement in a notebook (Markdown), or return it as text outside IPython."""
     from . import statement
 
@@ -57,3 +59,19 @@ def show(exercise_id: str, seed: int | None = None):
     except ImportError:
         print(text)
     return None
+
+
+def assignment_notebook(title: str, exercise_ids: list[str], variant: int, metadata: dict[str, Any]) -> Any:
+    """A whole notebook of exercises for one variant (the grader's ``--release`` writes one per student)."""
+    import nbformat
+
+    intro = nbformat.v4.new_markdown_cell(
+        f"# {title}\n\nAnswer each exercise in its code cell (replace `None`), run it, and hand this notebook in. "
+        "`check` tells you whether an answer is right; the grader runs the notebook again and checks it.")
+    cells = [intro, *notebook_setup_cells(variant)]
+    for exercise_id in exercise_ids:
+        cells += notebook_cells(exercise_id, variant)
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata = {"kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
+                   "language_info": {"name": "python"}, "rotlib": {**metadata, "variant": int(variant)}}
+    return nb

@@ -1,0 +1,360 @@
+"""Run one untrusted command isolated, with limits, and read back only bounded data from it.
+
+``run(command, ...)`` starts ``command`` in a bubblewrap sandbox (Debian package ``bubblewrap``):
+- its own user id (61000 + n, no capabilities, ``no_new_privs``; a different id for every run), set
+  with ``setpriv`` after bubblewrap (run as root) has built the mounts;
+- a new root: the system (/usr, /etc and the symlinks /bin, /lib...) and the given folders read-only,
+  a private /tmp (tmpfs, size-capped), its own /proc and /dev, nothing else of the machine;
+- no network (own, empty network namespace), own IPC and UTS namespaces;
+- its own PID namespace: when the command ends or is killed every process it started dies with it
+  (``setsid`` or ``nohup`` do not escape), and ``--die-with-parent`` ties it to the grader;
+- a memory limit for all its processes together: a memory cgroup (v2 ``memory.max`` or v1
+  ``memory.limit_in_bytes``) where this machine lets us create one, else a watchdog that adds up the
+  resident memory of the command's process tree every 0.2 s and kills it past the limit; and in any
+  case RLIMIT_AS per process (an oversized allocation raises MemoryError);
+- RLIMIT_CPU (CPU seconds per process), RLIMIT_FSIZE (largest file written), RLIMIT_NPROC, no core
+  dumps, and a wall-clock limit after which the whole sandbox is killed.
+Its stdout and stderr are drained continuously and only the last ``output_bytes`` are kept (a flood
+costs the grader no memory); a report comes back through a pipe (``report_fd`` in the command line is
+its file descriptor), read up to ``report_bytes``.
+
+Without a usable bubblewrap (``bubblewrap_problem()`` says why) ``run(..., sandbox=False)`` keeps
+the limits, the private working folder and the bounded output, but the command runs as the caller,
+sees the whole file system and the network: ``rotlib.grade`` warns loudly when it has to do that.
+"""
+from __future__ import annotations
+
+import functools
+import itertools
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+
+UID_BASE = 61000
+_uids = itertools.count()
+SYSTEM_DIRS = ("/usr", "/etc", "/opt")
+LINK_DIRS = ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32")
+POLL_SECONDS = 0.2
+
+# The launcher: limits, then into the memory cgroup, then exec (no preexec_fn: the grader has threads).
+LAUNCHER = """\
+import os, resource, sys
+procs, cpu, address_mb, file_mb, nproc = sys.argv[1:6]
+for which, soft, hard in ((resource.RLIMIT_CPU, int(cpu), int(cpu) + 5),
+                          (resource.RLIMIT_AS, int(address_mb) << 20, int(address_mb) << 20),
+                          (resource.RLIMIT_FSIZE, int(file_mb) << 20, int(file_mb) << 20),
+                          (resource.RLIMIT_NPROC, int(nproc), int(nproc)), (resource.RLIMIT_CORE, 0, 0)):
+    resource.setrlimit(which, (soft, hard))
+if procs:
+    with open(procs, "w") as handle:
+        handle.write(str(os.getpid()))
+os.execv(sys.argv[6], sys.argv[6:])
+"""
+
+
+@dataclass(frozen=True)
+class Limits:
+    wall_seconds: float
+    cpu_seconds: int
+    memory_mb: int
+    file_mb: int = 64
+    processes: int = 256
+    report_bytes: int = 4 << 20
+    output_bytes: int = 16 << 10
+
+
+@dataclass
+class Outcome:
+    returncode: int | None  # None: killed by the wall-clock limit
+    report: bytes | None  # None: nothing, or more than report_bytes
+    output_tail: str
+    seconds: float
+    memory_limit_hit: bool
+    isolation: str  # "bubblewrap" or "none"
+    memory_control: str  # "cgroup v2", "cgroup v1" or "watchdog"
+
+
+@functools.lru_cache(maxsize=1)
+def bubblewrap_problem() -> str | None:
+    """None when a bubblewrap sandbox works here; otherwise why not (one sentence)."""
+    bwrap, setpriv = shutil.which("bwrap"), shutil.which("setpriv")
+    if bwrap is None or setpriv is None:
+        return f"{'bwrap (Debian package bubblewrap)' if bwrap is None else 'setpriv (util-linux)'} is not installed"
+    if os.geteuid() != 0:
+        return "the grader must run as root to give each notebook its own user id in the sandbox"
+    probe = sandbox_argv(["/bin/true"], [], 0, 16)
+    try:
+        done = subprocess.run(probe, capture_output=True, timeout=20)
+    except (OSError, subprocess.TimeoutExpired) as error:
+        return f"bubblewrap could not start: {type(error).__name__}"
+    if done.returncode != 0:
+        return f"bubblewrap fails here: {done.stderr.decode(errors='replace').strip()[:200]}"
+    return None
+
+
+def _parents(path: str) -> list[str]:
+    parts = pathlib.PurePosixPath(path).parents
+    return [str(p) for p in reversed(parts) if str(p) != "/"]
+
+
+def sandbox_argv(command: list[str], read_only: list[tuple[str, str]], uid: int, tmp_mb: int,
+                 env: dict[str, str] | None = None, workdir: str = "/tmp") -> list[str]:
+    """The bwrap + setpriv command line running ``command`` as ``uid`` with ``read_only`` (source, target) binds."""
+    argv = [shutil.which("bwrap") or "bwrap", "--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
+            "--unshare-cgroup-try", "--die-with-parent", "--new-session", "--clearenv"]
+    for name in SYSTEM_DIRS:
+        if os.path.isdir(name):
+            argv += ["--ro-bind", name, name]
+    for name in LINK_DIRS:
+        if os.path.islink(name):
+            argv += ["--symlink", os.readlink(name), name]
+        elif os.path.isdir(name):
+            argv += ["--ro-bind", name, name]
+    made: set[str] = set()
+    for source, target in read_only:
+        for parent in _parents(target):
+            if parent not in made and not any(parent == d or parent.startswith(d + "/") for d in SYSTEM_DIRS):
+                argv += ["--perms", "0755", "--dir", parent]
+                made.add(parent)
+        argv += ["--ro-bind", source, target]
+    argv += ["--proc", "/proc", "--dev", "/dev", "--perms", "01777", "--size", str(tmp_mb << 20), "--tmpfs", "/tmp",
+             "--chdir", workdir]
+    for key, value in (env or {}).items():
+        argv += ["--setenv", key, value]
+    argv += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID", "--",
+             shutil.which("setpriv") or "setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups",
+             "--inh-caps=-all", "--bounding-set=-all", "--no-new-privs", *command]
+    return argv
+
+
+class MemoryGroup:
+    """A memory cgroup (v2, else v1) for one run, or none (then the caller's watchdog limits memory)."""
+
+    def __init__(self, limit_bytes: int, processes: int) -> None:
+        self.path: pathlib.Path | None = None
+        self.version = ""
+        name = f"rotlib-grade-{os.getpid()}-{next(_uids)}"
+        for version, parent in _cgroup_parents():
+            try:
+                path = parent / name
+                path.mkdir()
+            except OSError:
+                continue
+            try:
+                if version == "cgroup v2":
+                    (path / "memory.max").write_text(str(limit_bytes))
+                    _try_write(path / "memory.swap.max", "0")
+                    _try_write(path / "pids.max", str(processes))
+                else:
+                    (path / "memory.limit_in_bytes").write_text(str(limit_bytes))
+                    _try_write(path / "memory.memsw.limit_in_bytes", str(limit_bytes))
+            except OSError:
+                _try_rmdir(path)
+                continue
+            self.path, self.version = path, version
+            return
+
+    @property
+    def procs(self) -> str:
+        return str(self.path / "cgroup.procs") if self.path else ""
+
+    def limit_hit(self) -> bool:
+        if self.path is None:
+            return False
+        name = "memory.events" if self.version == "cgroup v2" else "memory.oom_control"
+        try:
+            for line in (self.path / name).read_text().splitlines():
+                key, _, value = line.partition(" ")
+                if key in ("oom_kill", "max" if self.version == "cgroup v2" else "under_oom") and int(value) > 0:
+                    return True
+        except (OSError, ValueError):
+            pass
+        return False
+
+    def kill_all(self) -> None:
+        if self.path is None:
+            return
+        if self.version == "cgroup v2" and _try_write(self.path / "cgroup.kill", "1"):
+            return
+        for _ in range(20):
+            try:
+                pids = [int(p) for p in (self.path / "cgroup.procs").read_text().split()]
+            except (OSError, ValueError):
+                return
+            if not pids:
+                return
+            for pid in pids:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+            time.sleep(0.05)
+
+    def remove(self) -> None:
+        if self.path is not None:
+            self.kill_all()
+            for _ in range(40):
+                if _try_rmdir(self.path):
+                    break
+                time.sleep(0.05)
+
+
+def _try_write(path: pathlib.Path, text: str) -> bool:
+    try:
+        path.write_text(text)
+        return True
+    except OSError:
+        return False
+
+
+def _try_rmdir(path: pathlib.Path) -> bool:
+    try:
+        path.rmdir()
+        return True
+    except FileNotFoundError:
+        return True
+    except OSError:
+        return False
+
+
+def _cgroup_parents() -> list[tuple[str, pathlib.Path]]:
+    """Where a child memory cgroup could go: under our own cgroup, v2 first (memory controller enabled)."""
+    found: list[tuple[str, pathlib.Path]] = []
+    try:
+        mounts = pathlib.Path("/proc/self/mountinfo").read_text().splitlines()
+        own = pathlib.Path("/proc/self/cgroup").read_text().splitlines()
+    except OSError:
+        return found
+    for line in mounts:
+        fields = line.split(" - ")
+        if len(fields) != 2:
+            continue
+        point, (fstype, _, options) = fields[0].split()[4], (fields[1].split() + ["", "", ""])[:3]
+        for entry in own:
+            number, controllers, path = (entry.split(":", 2) + ["", ""])[:3]
+            if fstype == "cgroup2" and number == "0":
+                parent = pathlib.Path(point + path.rstrip("/"))
+                if "memory" in _read(parent / "cgroup.subtree_control").split() or _try_write(
+                        parent / "cgroup.subtree_control", "+memory"):
+                    found.insert(0, ("cgroup v2", parent))
+            elif fstype == "cgroup" and "memory" in controllers.split(",") and "memory" in options.split(","):
+                found.append(("cgroup v1", pathlib.Path(point + path.rstrip("/"))))
+    return found
+
+
+def _read(path: pathlib.Path) -> str:
+    try:
+        return path.read_text()
+    except OSError:
+        return ""
+
+
+def tree_rss(root: int) -> int:
+    """Resident bytes of ``root`` and all its descendants (from /proc)."""
+    children: dict[int, list[int]] = {}
+    rss: dict[int, int] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            stat = pathlib.Path(f"/proc/{entry}/stat").read_text()
+            fields = stat[stat.rindex(")") + 2:].split()
+            children.setdefault(int(fields[1]), []).append(int(entry))
+            rss[int(entry)] = int(fields[21]) * os.sysconf("SC_PAGE_SIZE")
+        except (OSError, ValueError, IndexError):
+            continue
+    total, todo = 0, [root]
+    while todo:
+        pid = todo.pop()
+        total += rss.get(pid, 0)
+        todo += children.get(pid, [])
+    return total
+
+
+def _drain_tail(stream: object, keep: int, tail: bytearray) -> None:
+    read = getattr(stream, "read")
+    while chunk := read(65536):
+        tail += chunk
+        del tail[:-keep]
+
+
+def _drain_report(stream: object, cap: int, box: list[bytes | None]) -> None:
+    read, data, over = getattr(stream, "read"), bytearray(), False
+    while chunk := read(65536):
+        if not over:
+            data += chunk
+            if len(data) > cap:
+                over, data = True, bytearray()
+    box.append(None if over else bytes(data))
+
+
+def run(command: list[str], read_only: list[tuple[str, str]], limits: Limits, env: dict[str, str],
+        sandbox: bool = True, workdir: str | None = None) -> Outcome:
+    """Run ``command`` (``{report_fd}`` in it is replaced by the report pipe's descriptor) under ``limits``."""
+    report_read, report_write = os.pipe()
+    command = [part.replace("{report_fd}", str(report_write)) for part in command]
+    memory = MemoryGroup(limits.memory_mb << 20, limits.processes)
+    if sandbox:
+        argv = sandbox_argv(command, read_only, UID_BASE + next(_uids) % 4000, limits.file_mb, env)
+        child_env = {"PATH": "/usr/bin:/bin"}
+    else:
+        argv, child_env = command, dict(env)
+    launcher = [sys.executable, "-I", "-c", LAUNCHER, memory.procs, str(limits.cpu_seconds), str(limits.memory_mb),
+                str(limits.file_mb), str(limits.processes), shutil.which(argv[0]) or argv[0], *argv[1:]]
+    started = time.monotonic()
+    tail: bytearray = bytearray()
+    box: list[bytes | None] = []
+    watchdog_hit = False
+    try:
+        child = subprocess.Popen(launcher, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                 pass_fds=(report_write,), env=child_env, cwd=workdir or "/", start_new_session=True)
+    except OSError as error:
+        os.close(report_read)
+        os.close(report_write)
+        memory.remove()
+        return Outcome(127, None, f"could not start: {type(error).__name__}", 0.0, False,
+                       "bubblewrap" if sandbox else "none", memory.version or "watchdog")
+    os.close(report_write)
+    report_stream = os.fdopen(report_read, "rb", buffering=0)
+    readers = [threading.Thread(target=_drain_tail, args=(child.stdout, limits.output_bytes, tail), daemon=True),
+               threading.Thread(target=_drain_report, args=(report_stream, limits.report_bytes, box), daemon=True)]
+    for reader in readers:
+        reader.start()
+    returncode: int | None = None
+    deadline = started + limits.wall_seconds
+    while returncode is None and time.monotonic() < deadline:
+        try:
+            returncode = child.wait(timeout=POLL_SECONDS)
+        except subprocess.TimeoutExpired:
+            if not memory.path and tree_rss(child.pid) > limits.memory_mb << 20:
+                watchdog_hit = True
+                break
+    if returncode is None:
+        _kill_group(child.pid)
+        memory.kill_all()
+        child.wait()
+    memory.kill_all()  # anything left (also without a PID namespace)
+    for reader in readers:
+        reader.join(timeout=5)
+    hit = watchdog_hit or memory.limit_hit()
+    memory.remove()
+    report_stream.close()
+    if child.stdout is not None:
+        child.stdout.close()
+    return Outcome(None if returncode is None and not watchdog_hit else (returncode if returncode is not None else -9),
+                   box[0] if box else None, bytes(tail).decode("utf-8", errors="replace"),
+                   round(time.monotonic() - started, 2), hit, "bubblewrap" if sandbox else "none",
+                   memory.version or "watchdog")
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except OSError:
+        pass
