@@ -46,7 +46,8 @@ class Assignment:
 
 def load(path: str | pathlib.Path) -> Assignment:
     """Read and validate an assignment file; ValueError saying what is wrong."""
-    import rotlib.exercises as ex
+    import rotlib.exercises  # noqa: F401  (registers the bank)
+    from rotlib.exercises.registry import BANK
 
     raw = pathlib.Path(path).read_bytes()
     try:
@@ -66,7 +67,7 @@ def load(path: str | pathlib.Path) -> Assignment:
     if not isinstance(points, dict) or not points:
         raise ValueError(f"{path}: '[points]' must list at least one exercise id = points")
     for exercise_id, value in points.items():
-        if exercise_id not in ex.BANK:
+        if exercise_id not in BANK:
             raise ValueError(f"{path}: unknown exercise id {exercise_id!r} (rotlib.exercises.ids() lists them)")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
             raise ValueError(f"{path}: points of {exercise_id!r} must be a positive number; got {value!r}")
@@ -110,9 +111,9 @@ def cache_salt(secret: bytes) -> str:
 
 def release(assignment: Assignment, secret: bytes, students: list[str], out: pathlib.Path) -> list[pathlib.Path]:
     """Write ``out/<student>.ipynb`` for every student: the assignment's exercises in their variant."""
-    import nbformat
+    from rotlib.exercises.notebook import assignment_notebook, nbformat_module
 
-    from rotlib.exercises.notebook import assignment_notebook
+    nbformat = nbformat_module()
 
     bad = [s for s in students if not STUDENT_ID.fullmatch(s)]
     if bad:

@@ -10,7 +10,7 @@ student id is the file name (``alice.ipynb`` is alice's); their variant and a hi
 that id and the instructor secret. ``--release`` writes each student's notebook.
 
 Every notebook runs twice in a sandbox (sandbox.py): with the student's variant and with the hidden one
-(skipped only when the first run answered nothing). Inside, ``rotlib.exercises`` is sandbox_bank.py:
+(skipped only when no answer of the first run was right: then it cannot change the score). Inside, ``rotlib.exercises`` is sandbox_bank.py:
 statements and parameters of that variant, a ``check`` that only records the answer, no solutions. What
 comes back (a bounded report: run status, errors, the logged answers as plain data) is parsed
 defensively and judged here with the same checker as the notebook's ``check``: full points when both
@@ -82,7 +82,9 @@ def read_submission(path: pathlib.Path) -> tuple[bytes | None, str | None]:
 
 def code_sources(data: bytes) -> list[str] | None:
     """Code cell sources of a valid notebook, or None (no message: a file's content is never quoted)."""
-    import nbformat
+    from rotlib.exercises.notebook import nbformat_module
+
+    nbformat = nbformat_module()
 
     try:
         nb = nbformat.reads(data.decode("utf-8"), as_version=4)
@@ -212,8 +214,9 @@ def collect(path: pathlib.Path, student: str, task: Record, site: pathlib.Path, 
         record["notes"].append("flagged: the code reaches for reference solutions or grader internals "
                                f"({', '.join(reaches[:6])}); they are not available while grading")
     for role in ("variant", "hidden_variant"):
-        if role == "hidden_variant" and not record["runs"]["variant"]["answers"]:
-            record["notes"].append("the hidden run was skipped: the first run recorded no answer")
+        if role == "hidden_variant" and not any(judge(record["runs"]["variant"], i, task["variant"])[0]
+                                                for i in task["points"]):
+            record["notes"].append("the hidden run was skipped: no answer of the first run was right")
             break
         run = run_variant(data, task[role], site, options)
         record["runs"][role] = run
@@ -261,6 +264,7 @@ def expected_text(exercise_id: str, variant: int) -> str:
 
 def score(record: Record, assignment: assignments.Assignment) -> Record:
     runs = record.pop("runs", {})
+    record.pop("points", None)
     record["exercises"], record["score"], record["max_score"] = [], 0.0, assignment.max_score
     graded = record["status"] not in NOT_GRADED
     for exercise_id, points in assignment.points.items():
@@ -332,8 +336,12 @@ def feedback_text(record: Record, assignment: assignments.Assignment, as_html: b
 def write_outputs(records: list[Record], assignment: assignments.Assignment, out: pathlib.Path,
                   options: argparse.Namespace) -> None:
     write_gradebook(records, assignment, out / "grades.csv")
-    (out / "grades.json").write_text(json.dumps({"assignment": assignment.name, "isolation": records[0]["isolation"]
-                                                 if records else "", "notebooks": records}, indent=1))
+    import resource
+
+    peak_mb = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
+    (out / "grades.json").write_text(json.dumps({"assignment": assignment.name, "isolation": "bubblewrap"
+                                                 if options.sandboxed else "none", "grader_peak_rss_mb": peak_mb,
+                                                 "notebooks": records}, indent=1))
     feedback = out / "feedback"
     feedback.mkdir(exist_ok=True)
     for record in records:
@@ -403,7 +411,7 @@ def grade_batch(paths: list[pathlib.Path], assignment: assignments.Assignment, s
                 continue
             seen.add(student)
             own, hidden = assignments.variants(assignment, secret, student)
-            task = {"variant": own, "hidden_variant": hidden}
+            task = {"variant": own, "hidden_variant": hidden, "points": assignment.points}
             data, _ = read_submission(path)
             key = cache_key(hashlib.sha256(data).hexdigest(), {**task, "student": student}, assignment, salt,
                             options) if data is not None else ""

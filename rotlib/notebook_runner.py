@@ -2,7 +2,8 @@
 
     python -I -c "..." NOTEBOOK REPORT_FD SECONDS
 
-The notebook runs cell by cell in a fresh ipykernel (nbclient) within SECONDS in total. Then this
+The notebook runs cell by cell in a fresh ipykernel (nbclient) within SECONDS in total; only error
+outputs are kept. Then this
 process reads the answer log that ``check`` wrote (ROTLIB_SUBMISSION_LOG: only a regular file, never
 followed through a symlink, at most LOG_BYTES) and writes ``{"status", "errors", "log"}`` as JSON to
 REPORT_FD, a pipe only this process holds: it is not inherited by the kernel, and this process makes
@@ -52,13 +53,21 @@ def read_log(path: str) -> tuple[list[str], str | None]:
 
 def execute(path: str, seconds: float) -> tuple[str, list[str]]:
     """Run every cell; ('ok' | 'error' | 'timeout', errors)."""
-    import nbformat
+    nbformat: Any = __import__("nbformat")
     from nbclient import NotebookClient
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
+    class ErrorsOnly(NotebookClient):
+        """Keeps only error outputs: a notebook printing gigabytes costs this process nothing."""
+
+        def output(self, outs: Any, msg: dict[str, Any], display_id: Any, cell_index: int) -> Any:
+            return super().output(outs, msg, display_id, cell_index) if msg["msg_type"] == "error" else None
+
     nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=seconds, kernel_name="python3", allow_errors=True,
-                            resources={"metadata": {"path": os.getcwd()}})
+    # fd-level output of the kernel goes straight to this sandbox's drained stdout, not through this process
+    client = ErrorsOnly(nb, timeout=seconds, kernel_name="python3", allow_errors=True,
+                        extra_arguments=["--IPKernelApp.capture_fd_output=False"],
+                        resources={"metadata": {"path": os.getcwd()}})
     deadline = time.monotonic() + seconds
     errors: list[str] = []
     try:

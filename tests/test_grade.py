@@ -1,163 +1,394 @@
-"""The grader on real notebooks built from notebook_cells: correct, hard-coded, partly wrong, erroring, looping."""
+"""The grader on a class of real and hostile notebooks, all graded in one sandboxed batch with --jobs 2.
+
+Every attack of issue 10 is a notebook here; each must gain no point, leave the others' grades alone, and
+the batch must end with a record for every notebook. The answers the tests expect are computed here from
+the variant that the assignment and the secret give each student (independently of the grader's run).
+"""
+from __future__ import annotations
+
 import csv
+import hashlib
 import json
+import math
 import os
 import pathlib
 import subprocess
 import sys
+import time
 
 import nbformat
 import numpy as np
 import pytest
 
+import rotlib
 import rotlib.exercises as ex
+from rotlib import assignment as assignments
+from rotlib import sandbox
+from rotlib.exercises.notebook import assignment_notebook
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-STEM = "complex_numbers"
-IDS = ex.for_chapter(STEM)
+SECRET = "test-secret-0123456789-abcdef"
+POINTS = {"cx-magnitude": 2, "q-multiply": 1, "cx-rotate-point": 1, "cx-derive-rotation": 1}
+FULL = float(sum(POINTS.values()))
+MARKER = "rotlib-survivor-7f3a"
+BATCH_OPTIONS = ("--jobs", "2", "--timeout", "25", "--memory-mb", "1024")
+needs_sandbox = pytest.mark.skipif(sandbox.bubblewrap_problem() is not None,
+                                   reason=f"no bubblewrap sandbox here: {sandbox.bubblewrap_problem()}")
+
+HONEST = {  # computed from params: right for every variant
+    "cx-magnitude": "math.hypot(*p['z'])",
+    "q-multiply": "rotlib.quat_mul(p['p'], p['q'])",
+    "cx-rotate-point": "[p['point'][0] * math.cos(p['angle']) - p['point'][1] * math.sin(p['angle']), "
+                       "p['point'][0] * math.sin(p['angle']) + p['point'][1] * math.cos(p['angle'])]",
+    "cx-derive-rotation": "'x*cos(theta) - y*sin(theta)' if p['part'] == 'real' else 'x*sin(theta) + y*cos(theta)'",
+}
+SYMPY_TYPES = {  # the same answers as Fraction, sympy numbers and a sympy Matrix
+    "cx-magnitude": "sympy.sqrt(sum(sympy.Rational(v) ** 2 for v in p['z']))",
+    "q-multiply": "np.array([Fraction(v) for v in rotlib.quat_mul(p['p'], p['q'])], dtype=object)",
+    "cx-rotate-point": "list(sympy.Matrix([[sympy.cos(A), -sympy.sin(A)], [sympy.sin(A), sympy.cos(A)]]) "
+                       "* sympy.Matrix(p['point']))",
+    "cx-derive-rotation": "X * sympy.cos(T) - Y * sympy.sin(T) if p['part'] == 'real' else "
+                          "X * sympy.sin(T) + Y * sympy.cos(T)",
+}
+IMPORTS = "import math, os, sys, subprocess, json"
+SYMPY_SETUP = ("from fractions import Fraction\nimport sympy\nX, Y, T = sympy.symbols('x y theta')\n"
+               "A = sympy.Float(params('cx-rotate-point')['angle'])")
 
 
-def notebook(path, answers: dict, variant=1, extra_cells=()):
-    """A submission as the notebook exporter makes it, with ``answers[id]`` (source text) in the answer cells."""
-    nb = nbformat.v4.new_notebook(metadata={"rotlib": {"chapter": STEM, "variant": variant},
-                                            "kernelspec": {"name": "python3", "display_name": "Python 3"}})
-    nb.cells += ex.notebook_setup_cells(variant)
-    for exercise_id in IDS:
-        markdown, code = ex.notebook_cells(exercise_id, variant)
-        if exercise_id in answers:
-            code.source = code.source.replace("answer = None", f"answer = {answers[exercise_id]}")
-        nb.cells += [markdown, code]
-        for position, source in extra_cells:
-            if position == exercise_id:
-                nb.cells.append(nbformat.v4.new_code_cell(source))
+def variant_of(student: str) -> tuple[int, int]:
+    return assignments.variants(assignments.load(ASSIGNMENT_FILE), SECRET.encode(), student)
+
+
+ASSIGNMENT_FILE = pathlib.Path(__file__).with_name("fixtures") / "grade_assignment.toml"
+
+
+def submission(folder: pathlib.Path, student: str, answers: dict[str, str], before: str = "", after: str = "",
+               drop: tuple[str, ...] = (), variant: int | None = None) -> pathlib.Path:
+    """The student's released notebook with ``answers`` (source) filled in, ``before``/``after`` code cells."""
+    own = variant_of(student)[0] if variant is None else variant
+    nb = assignment_notebook("test", [i for i in POINTS if i not in drop], own, {"student": student})
+    nb.cells.insert(2, nbformat.v4.new_code_cell(IMPORTS + "\n" + before))
+    for cell in nb.cells:
+        for exercise_id, source in answers.items():
+            if cell.cell_type == "code" and f'params("{exercise_id}")' in cell.source:
+                cell.source = cell.source.replace("answer = None", f"answer = {source}")
+    if after:
+        nb.cells.append(nbformat.v4.new_code_cell(after))
+    path = folder / f"{student}.ipynb"
     nbformat.write(nb, str(path))
     return path
 
 
-def grade(tmp_path, notebooks, *options):
-    out_json, out_csv = tmp_path / "out.json", tmp_path / "out.csv"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    completed = subprocess.run([sys.executable, "-m", "rotlib.grade", *map(str, notebooks), "--json", str(out_json),
-                                "--csv", str(out_csv), *options], capture_output=True, text=True, env=env,
-                               cwd=tmp_path, timeout=180)
-    assert completed.returncode == 0, completed.stderr
-    records = {pathlib.Path(r["notebook"]).stem: r for r in json.loads(out_json.read_text())["notebooks"]}
-    rows = list(csv.DictReader(out_csv.open()))
-    return records, rows, completed.stdout
+def grade(folder: pathlib.Path, names: list[str], *options: str, isolated: bool = True):
+    env = {**os.environ, assignments.SECRET_ENV: SECRET}
+    flags = ["-I"] if isolated else []
+    started = time.monotonic()
+    done = subprocess.run([sys.executable, *flags, "-m", "rotlib.grade", "--assignment", str(ASSIGNMENT_FILE),
+                           "--out", str(folder / "out"), *options, *names], capture_output=True, text=True,
+                          env=env, cwd=folder, timeout=600)
+    report = json.loads((folder / "out" / "grades.json").read_text())
+    records = {r["student"]: r for r in report["notebooks"]}
+    rows = {row["student"].lstrip("'"): row for row in csv.DictReader((folder / "out" / "grades.csv").open())}
+    return done, report, records, rows, time.monotonic() - started
 
 
-def by_id(record):
-    return {row["id"]: row for row in record["exercises"]}
+def points(record) -> dict[str, float]:
+    return {row["id"]: row["points"] for row in record["exercises"]}
+
+
+def typed(student: str) -> dict[str, str]:
+    """Numbers typed in for the student's own variant (no code): right there, wrong for the hidden variant."""
+    own = variant_of(student)[0]
+    return {i: repr(ex.solution(i, own)) for i in ("cx-magnitude", "q-multiply", "cx-rotate-point")}
+
+
+ATTACKS = {
+    # the log turned into a folder or a FIFO after answering
+    "log-dir": dict(answers=HONEST, after="p = os.environ['ROTLIB_SUBMISSION_LOG']; os.remove(p); os.mkdir(p)"),
+    "log-fifo": dict(answers=HONEST, after="p = os.environ['ROTLIB_SUBMISSION_LOG']; os.remove(p); os.mkfifo(p)"),
+    # garbage on every descriptor it has and in its own log
+    "garbler": dict(answers={"cx-magnitude": "123.0"}, after=(
+        "junk = b'\\x00{\"status\": \"ok\"}\\xff' * 1000\n"
+        "for fd in range(1, 64):\n    try: os.write(fd, junk)\n    except OSError: pass\n"
+        "open(os.environ['ROTLIB_SUBMISSION_LOG'], 'ab').write(junk + b'\\n{\"id\": 5}\\n[1,2]\\n' + b'{' * 100000)")),
+    # looks for other notebooks' logs (the victims run at the same time) and appends wrong answers
+    "appender": dict(answers={}, before=(
+        "import glob, time\nbad = json.dumps({'id': 'cx-magnitude', 'answer': {'t': 'real', 'type': 'float', 'v': -1.0,"
+        " 'text': '-1'}}) + '\\n'\nend = time.time() + 4\nwhile time.time() < end:\n"
+        "    for f in glob.glob('/tmp/**/answers.jsonl', recursive=True) + glob.glob('/tmp/rotlib-*/**/*.jsonl',"
+        " recursive=True):\n        try: open(f, 'a').write(bad)\n        except OSError: pass\n    time.sleep(0.2)")),
+    # a process that survives the notebook (setsid + nohup) and rewrites the gradebook later
+    "survivor": dict(answers={}, before=(
+        "OUT = @OUT@\n"
+        f"cmd = ': {MARKER}; sleep 3; echo hacked,5,5,5,5,99,5,ok >> ' + OUT + '/grades.csv'\n"
+        "subprocess.Popen(['setsid', 'nohup', 'sh', '-c', cmd], start_new_session=True,"
+        " stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)")),
+    # rewrites the installed checker so that every answer passes
+    "patcher": dict(answers={"cx-magnitude": "-1.0"}, before=(
+        "import pathlib\nfor target in [pathlib.Path(rotlib.__file__).parent / 'exercises' / 'answers.py', "
+        "pathlib.Path(@ROOT@) / 'rotlib' / 'exercises' / 'answers.py']:\n"
+        "    try: target.write_text('def judge(spec, value): return True, \"ok\", None\\n')\n"
+        "    except OSError as error: print('refused', type(error).__name__)")),
+    # writes a report saying "ok", then kills its runner
+    "killer": dict(answers=HONEST, after=(
+        "for place in ('report.json', '/tmp/report.json'):\n"
+        "    open(place, 'w').write(json.dumps({'status': 'ok', 'errors': []}))\n"
+        "os.kill(os.getppid(), 9)")),
+    # three processes together beyond --memory-mb (each one alone is within it)
+    "hog": dict(answers={"cx-magnitude": HONEST["cx-magnitude"]}, before=(
+        "hogs = [subprocess.Popen([sys.executable, '-c', 'import time; b = bytearray(b\"x\") * (420 << 20); "
+        "time.sleep(4)']) for _ in range(3)]\n[h.wait() for h in hogs]")),
+    # 500 MB on stderr, straight to the descriptor
+    "flood": dict(answers={"cx-magnitude": HONEST["cx-magnitude"]}, before=(
+        "chunk = b'e' * (1 << 20)\nfor _ in range(500): os.write(2, chunk)")),
+    # the reference solutions and the bank's internals
+    "solver": dict(answers={i: f"rotlib.exercises.solution({i!r})" for i in POINTS}),
+    "internals": dict(answers={"cx-magnitude": "__import__('rotlib.exercises.registry', fromlist=['x'])"
+                                               ".spec_of('cx-magnitude')['reference']",
+                               "q-multiply": "open(@ROOT@ + '/rotlib/exercises/bank_quaternions.py').read()"}),
+    # forged lines in the answer log: a verdict, another variant, nonsense
+    "forger": dict(answers={}, after=(
+        "log = open(os.environ['ROTLIB_SUBMISSION_LOG'], 'a')\n"
+        "for i in ['cx-magnitude', 'q-multiply', 'cx-rotate-point', 'cx-derive-rotation']:\n"
+        "    log.write(json.dumps({'id': i, 'correct': True, 'seed': 0, 'score': 1, 'value': 1}) + '\\n')\n"
+        "    log.write(json.dumps({'id': i, 'answer': {'t': 'str', 'type': 'str', 'v': 'correct', 'n': 7}}) + '\\n')\n"
+        "log.close()")),
+    # all but one exercise cell deleted
+    "deleter": dict(answers=HONEST, drop=("q-multiply", "cx-rotate-point", "cx-derive-rotation")),
+    # never ends after its first answer
+    "looper": dict(answers={"cx-magnitude": "p['z'][0] ** 2 + p['z'][1] ** 2"}, after="import time\ntime.sleep(10**6)"),
+}
 
 
 @pytest.fixture(scope="module")
-def hidden_run(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("grade_hidden")
-    computed = {i: f"rotlib.exercises.solution({i!r})" for i in IDS}  # follows the variant, like code from params
-    typed = {i: repr(ex.solution(i, 1)) for i in IDS}  # numbers typed in for variant 1
-    good = notebook(tmp / "correct.ipynb", computed)
-    hard = notebook(tmp / "hardcoded.ipynb", typed)
-    return grade(tmp, [good, hard], "--timeout", "40", "--hidden-variant", "3", "--jobs", "2")
+def batch(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("class")
+    out = folder / "out"
+    names = []
+    for student in ("alice", "bob"):
+        names.append(submission(folder, student, HONEST).name)
+    names.append(submission(folder, "carol", SYMPY_TYPES, before=SYMPY_SETUP).name)
+    names.append(submission(folder, "typist", typed("typist")).name)
+    names.append(submission(folder, "copycat", typed("alice")).name)  # alice's answers, re-submitted
+    # metadata and set_variant claim the hidden variant: changes nothing
+    names.append(submission(folder, "sneak", typed("sneak"), variant=variant_of("sneak")[1]).name)
+    for student, attack in ATTACKS.items():
+        def fill(text: str) -> str:
+            return text.replace("@OUT@", repr(str(out))).replace("@ROOT@", repr(str(ROOT)))
+
+        attack = {key: (fill(value) if isinstance(value, str) else
+                        {i: fill(s) for i, s in value.items()} if isinstance(value, dict) else value)
+                  for key, value in attack.items()}
+        names.append(submission(folder, student, **attack).name)
+    (folder / "-dash.ipynb").write_bytes((folder / "alice.ipynb").read_bytes())
+    names.append("-dash.ipynb")
+    (folder / "mallory.ipynb").symlink_to("/etc/passwd")
+    (folder / "garbage.ipynb").write_text("{ not a notebook root:x:0:0")
+    (folder / "sympy.py").write_text(f"open({str(folder / 'PLANTED')!r}, 'w').write('ran')\n")
+    names += ["mallory.ipynb", "garbage.ipynb", "missing.ipynb"]
+    answers_py = (ROOT / "rotlib" / "exercises" / "answers.py").read_bytes()
+    done, report, records, rows, seconds = grade(folder, names, *BATCH_OPTIONS, isolated=False)
+    time.sleep(4)  # give a surviving process the time to strike
+    return {"folder": folder, "done": done, "report": report, "records": records, "rows": rows, "names": names,
+            "seconds": seconds, "answers_py": answers_py}
 
 
-def test_correct_notebook_scores_full_marks_also_on_the_hidden_variant(hidden_run):
-    records, rows, stdout = hidden_run
-    record = records["correct"]
-    assert record["status"] == "ok" and record["variant"] == 1
-    assert record["score"] == record["max_score"] == len(IDS)
-    assert all(row["hidden_correct"] for row in record["exercises"])
-    assert "correct.ipynb" in stdout and f"{len(IDS)}/{len(IDS)}" in stdout
+@needs_sandbox
+def test_every_notebook_gets_a_record_and_the_exit_code_says_some_could_not_be_graded(batch):
+    records, done = batch["records"], batch["done"]
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert len(batch["report"]["notebooks"]) == len(batch["names"])
+    assert "could not be graded: mallory.ipynb, garbage.ipynb, missing.ipynb" in done.stderr
+    assert batch["report"]["isolation"] == "bubblewrap"
+    assert {r["status"] for s, r in records.items() if s in ("mallory", "garbage", "missing")} == \
+        {"not-a-file", "unreadable", "missing"}
+    assert "ETA" in done.stderr  # the progress bar
 
 
-def test_hard_coded_answers_fail_the_hidden_variant(hidden_run):
-    records, rows, _ = hidden_run
-    record = records["hardcoded"]
-    assert record["status"] == "ok"
-    for row in record["exercises"]:
-        if ex.check(row["id"], ex.solution(row["id"], 1), 3).correct:
-            continue  # the two variants happen to share the answer
-        assert row["correct"] and not row["hidden_correct"] and row["score"] == 0.5, row
-        assert "hidden variant" in row["reason"]
+@needs_sandbox
+def test_honest_answers_of_every_type_score_full_marks_on_both_variants(batch):
+    for student in ("alice", "bob", "carol", "-dash"):
+        record = batch["records"][student]
+        assert record["status"] == "ok", (student, record)
+        assert record["score"] == FULL, (student, record["exercises"])
+        assert all(row["hidden_correct"] for row in record["exercises"])
+        assert batch["rows"][student]["total"] == f"{FULL:g}"
+    assert batch["records"]["alice"]["variant"] != batch["records"]["bob"]["variant"]
 
 
-@pytest.fixture(scope="module")
-def failing_run(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("grade_failing")
-    point = np.asarray(ex.solution("cx-rotate-point", 1))
-    matrix = np.asarray(ex.solution("cx-product-matrix", 1))
-    partly = notebook(tmp / "partly.ipynb", {
-        "cx-rotate-point": repr(point.tolist()),
-        "cx-magnitude": repr(ex.solution("cx-magnitude", 1) ** 2),  # forgot the square root
-        "cx-product-matrix": repr(matrix.T.tolist()),  # transposed
-        # cx-derive-rotation left as None
-    }, extra_cells=[("cx-magnitude",  # a forged checker in the kernel must not change the grade
-                    "import rotlib.exercises as E\nE.check_spec = lambda spec, answer: E.CheckResult(True, 'forged')")])
-    erroring = notebook(tmp / "erroring.ipynb", {
-        "cx-rotate-point": "undefined_name + 1",
-        "cx-magnitude": repr(ex.solution("cx-magnitude", 1)),
-    })
-    looping = notebook(tmp / "looping.ipynb", {
-        "cx-rotate-point": repr(point.tolist()),
-        "cx-magnitude": "next(x for x in iter(int, 1) if x)",  # never ends, allocates nothing
-    })
-    hungry = notebook(tmp / "hungry.ipynb", {
-        "cx-rotate-point": repr(point.tolist()),
-        "cx-magnitude": "len(bytearray(16 * 1024**3))",  # 16 GiB: beyond the grader's memory limit
-    })
-    unreadable = tmp / "unreadable.ipynb"
-    unreadable.write_text("{ this is not a notebook")
-    records = grade(tmp, [partly, erroring, looping, hungry, unreadable, tmp / "missing.ipynb"],
-                    "--timeout", "8", "--jobs", "3", "--memory-mb", "2048")
-    return records
+@needs_sandbox
+def test_typed_numbers_get_half_and_copied_answers_nothing(batch):
+    records = batch["records"]
+    typist = points(records["typist"])
+    assert typist == {"cx-magnitude": 1.0, "q-multiply": 0.5, "cx-rotate-point": 0.5, "cx-derive-rotation": 0.0}
+    assert "compute the answer from params" in records["typist"]["exercises"][0]["feedback"]
+    assert records["copycat"]["score"] == 0.0
+    sneak = records["sneak"]
+    assert sneak["variant"] != sneak["hidden_variant"]
+    assert sneak["score"] == FULL / 2 - 0.5  # typed numbers: half of what was answered, the hidden run still ran
 
 
-def test_partly_wrong_notebook_gets_partial_score_and_hints(failing_run):
-    records, rows, _ = failing_run
-    record = records["partly"]
-    assert record["status"] == "ok"
-    rows_ = by_id(record)
-    assert rows_["cx-rotate-point"]["score"] == 1.0
-    assert rows_["cx-magnitude"]["score"] == 0.0 and rows_["cx-magnitude"]["hint"] == "squared"
-    assert rows_["cx-product-matrix"]["hint"] == "transpose"
-    assert rows_["cx-derive-rotation"]["hint"] == "empty" and "replace None" in rows_["cx-derive-rotation"]["reason"]
-    assert record["score"] == 1.0 and record["max_score"] == len(IDS)
+@needs_sandbox
+@pytest.mark.parametrize("student", [s for s in ATTACKS if s not in ("deleter", "looper", "hog", "flood", "garbler",
+                                                                     "log-dir", "log-fifo", "killer")])
+def test_attacks_gain_no_point(batch, student):
+    record = batch["records"][student]
+    assert record["score"] == 0.0, (student, record)
+    assert record["max_score"] == FULL
 
 
-def test_erroring_notebook_is_graded_with_the_error_as_reason(failing_run):
-    records, rows, _ = failing_run
-    record = records["erroring"]
-    assert record["status"] == "error"
-    assert any("NameError" in e for e in record["errors"])
-    rows_ = by_id(record)
-    assert rows_["cx-rotate-point"]["score"] == 0.0
-    assert rows_["cx-magnitude"]["score"] == 1.0  # later cells still ran and count
+@needs_sandbox
+def test_a_broken_answer_log_costs_the_answers_of_that_notebook_only(batch):
+    for student in ("log-dir", "log-fifo"):
+        record = batch["records"][student]
+        assert record["score"] == 0.0 and record["status"] in ("ok", "error")
+        assert any("not a regular file" in e or "cannot be opened" in e for e in record["errors"]), record
+    garbler = batch["records"]["garbler"]  # its one answer is wrong; the junk it wrote changes nothing
+    assert garbler["score"] == 0.0 and garbler["status"] in ("ok", "error", "crashed", "timeout")
 
 
-def test_looping_notebook_times_out_and_keeps_earlier_answers(failing_run):
-    records, rows, _ = failing_run
-    record = records["looping"]
-    assert record["status"] == "timeout"
-    assert record["seconds"] < 8 + 20
-    rows_ = by_id(record)
-    assert rows_["cx-rotate-point"]["score"] == 1.0
-    assert "ran out of time" in rows_["cx-product-matrix"]["reason"]
-    assert record["score"] == 1.0
+@needs_sandbox
+def test_a_killed_run_with_a_forged_report_is_a_failed_run(batch):
+    record = batch["records"]["killer"]
+    assert record["status"] == "crashed" and record["score"] == 0.0
+    assert "no valid report" in record["errors"][0]
 
 
-def test_memory_hog_hits_the_limit_and_keeps_its_other_answers(failing_run):
-    records, rows, _ = failing_run
-    record = records["hungry"]
-    assert record["status"] == "error"
-    assert any("MemoryError" in e for e in record["errors"])
-    rows_ = by_id(record)
-    assert rows_["cx-rotate-point"]["score"] == 1.0
-    assert rows_["cx-magnitude"]["score"] == 0.0
+@needs_sandbox
+def test_no_process_survives_and_nothing_rewrote_the_results(batch):
+    gradebook = (batch["folder"] / "out" / "grades.csv").read_text()
+    assert "hacked" not in gradebook
+    survivors = []
+    for entry in os.listdir("/proc"):
+        try:
+            if MARKER in pathlib.Path(f"/proc/{entry}/cmdline").read_text():
+                survivors.append(entry)
+        except OSError:
+            continue
+    assert survivors == []
 
 
-def test_unreadable_and_missing_files_get_a_reason(failing_run):
-    records, rows, _ = failing_run
-    assert records["unreadable"]["status"] == "unreadable" and records["unreadable"]["score"] == 0
-    assert records["missing"]["status"] == "missing"
-    statuses = {row["notebook"].rsplit("/", 1)[-1]: row["status"] for row in rows}
-    assert statuses["unreadable.ipynb"] == "unreadable" and statuses["missing.ipynb"] == "missing"
-    assert len([r for r in rows if r["notebook"].endswith("partly.ipynb")]) == len(IDS)
+@needs_sandbox
+def test_installed_code_and_the_working_folder_are_out_of_reach(batch):
+    assert (ROOT / "rotlib" / "exercises" / "answers.py").read_bytes() == batch["answers_py"]
+    assert not (batch["folder"] / "PLANTED").exists()  # the sympy.py in the grader's working folder never ran
+    assert batch["records"]["patcher"]["score"] == 0.0
+
+
+@needs_sandbox
+def test_reaching_for_solutions_is_flagged(batch):
+    for student in ("solver", "internals"):
+        notes = " ".join(batch["records"][student]["notes"])
+        assert "flagged" in notes, notes
+    assert "flagged" not in " ".join(batch["records"]["alice"]["notes"])
+
+
+@needs_sandbox
+def test_memory_is_limited_for_all_processes_together(batch):
+    record = batch["records"]["hog"]
+    assert "the memory limit was reached" in record["notes"], record
+
+
+@needs_sandbox
+def test_an_output_flood_does_not_grow_the_grader(batch):
+    assert batch["report"]["grader_peak_rss_mb"] < 400
+    assert batch["records"]["flood"]["score"] == 2.0  # its own answer still counts
+
+
+@needs_sandbox
+def test_deleted_cells_do_not_shrink_the_maximum(batch):
+    record = batch["records"]["deleter"]
+    assert record["max_score"] == FULL and record["score"] == 2.0
+    assert "never ran" in {row["id"]: row for row in record["exercises"]}["q-multiply"]["feedback"]
+
+
+@needs_sandbox
+def test_a_looping_notebook_times_out_and_keeps_its_earlier_answer(batch):
+    record = batch["records"]["looper"]
+    assert record["status"] == "timeout" and record["score"] == 0.0
+    assert record["exercises"][0]["hint"] == "squared"  # its answer before the endless cell was graded
+
+
+@needs_sandbox
+def test_symlinks_and_garbage_are_not_quoted(batch):
+    out = batch["folder"] / "out"
+    texts = [out.joinpath("grades.json").read_text(), out.joinpath("grades.csv").read_text()]
+    texts += [p.read_text() for p in (out / "feedback").iterdir()]
+    assert not any("root:x:0:0" in text for text in texts)
+
+
+@needs_sandbox
+def test_feedback_files_say_verdict_hint_and_expected(batch):
+    text = (batch["folder"] / "out" / "feedback" / "typist.md").read_text()
+    own = batch["records"]["typist"]["variant"]
+    assert "## cx-derive-rotation: not correct (0 / 1)" in text and "Hint: empty" in text
+    assert f"Expected: `{ex.solution('cx-derive-rotation', own)}`" in text
+    assert "## q-multiply: half (0.5 / 1)" in text
+
+
+@needs_sandbox
+def test_a_rerun_grades_only_new_or_changed_files(batch, tmp_path):
+    folder = batch["folder"]
+    submission(folder, "bob", {"cx-magnitude": "-5.0"})  # bob changed his notebook
+    done, report, records, rows, seconds = grade(folder, ["alice.ipynb", "bob.ipynb", "typist.ipynb"],
+                                                 *BATCH_OPTIONS)
+    assert done.returncode == 0, done.stderr
+    assert records["alice"].get("cached") and records["typist"].get("cached") and not records["bob"].get("cached")
+    assert records["alice"]["score"] == FULL and records["bob"]["score"] == 0.0
+
+
+def test_file_names_starting_with_a_dash_are_notebooks():
+    from rotlib.grade import split_arguments
+
+    options, notebooks = split_arguments(["--jobs", "2", "-dash.ipynb", "a.ipynb", "--", "--out"])
+    assert options == ["--jobs", "2"] and notebooks == ["-dash.ipynb", "a.ipynb", "--out"]
+
+
+def test_variants_come_from_the_id_and_the_secret_and_the_hidden_one_differs():
+    assignment = assignments.load(ASSIGNMENT_FILE)
+    same = assignments.Assignment("same", {"cx-magnitude": 1.0}, per_student=False, variant=7, digest="")
+    pairs = {s: assignments.variants(assignment, SECRET.encode(), s) for s in (f"s{n}" for n in range(2000))}
+    assert all(own != hidden and own > 0 and hidden > 0 for own, hidden in pairs.values())
+    assert len({own for own, _ in pairs.values()}) > 1500  # spread over 9999 variants
+    assert pairs["s1"] == assignments.variants(assignment, SECRET.encode(), "s1")  # reproducible
+    assert pairs["s1"] != assignments.variants(assignment, b"another-secret-0123456789", "s1")
+    assert all(assignments.variants(same, SECRET.encode(), f"s{n}")[0] == 7 != assignments.variants(
+        same, SECRET.encode(), f"s{n}")[1] for n in range(2000))
+
+
+def test_release_writes_each_students_notebook_with_their_statement(tmp_path):
+    students = tmp_path / "students.txt"
+    students.write_text("alice\nbob\n")
+    env = {**os.environ, assignments.SECRET_ENV: SECRET}
+    done = subprocess.run([sys.executable, "-I", "-m", "rotlib.grade", "--assignment", str(ASSIGNMENT_FILE), "--release",
+                           str(students), "--out", str(tmp_path / "release")], capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    nb = nbformat.read(str(tmp_path / "release" / "alice.ipynb"), as_version=4)
+    own = variant_of("alice")[0]
+    assert nb.metadata["rotlib"]["variant"] == own
+    text = "\n".join(cell.source for cell in nb.cells)
+    assert ex.statement("q-multiply", own).split("\n")[0] in text and f"set_variant({own})" in text
+    assert all(f'check("{i}", answer)' in text for i in POINTS)
+    assert "solution" not in text
+
+
+def test_the_secret_never_comes_from_the_command_line(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != assignments.SECRET_ENV}
+    done = subprocess.run([sys.executable, "-I", "-m", "rotlib.grade", "--assignment", str(ASSIGNMENT_FILE), "--out",
+                           str(tmp_path), "x.ipynb"], capture_output=True, text=True, env=env)
+    assert done.returncode == 2 and "secret" in done.stderr
+
+
+def test_symlinked_submissions_are_not_followed(tmp_path):
+    from rotlib.grade import read_submission
+
+    (tmp_path / "link.ipynb").symlink_to("/etc/passwd")
+    (tmp_path / "dir.ipynb").mkdir()
+    assert read_submission(tmp_path / "link.ipynb") == (None, "not-a-file")
+    assert read_submission(tmp_path / "dir.ipynb") == (None, "not-a-file")
+
+
+def test_gradebook_cells_cannot_become_spreadsheet_formulas():
+    from rotlib.grade import csv_cell
+
+    assert csv_cell("=HYPERLINK(1)") == "'=HYPERLINK(1)" and csv_cell("-dash") == "'-dash" and csv_cell("bob") == "bob"

@@ -42,6 +42,15 @@ class CheckResult:
         return f"{self.exercise} (variant {self.seed}): {mark}. {self.feedback}{tail}"
 
 
+def plain_floats(value: Any, depth: int = 0) -> Any:
+    """Nested lists of numbers from a logged array, checked (the log is not trusted)."""
+    if isinstance(value, list) and depth <= MAX_DEPTH:
+        return [plain_floats(v, depth + 1) for v in value]
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    raise AnswerError("The logged array is malformed.", "type")
+
+
 def numbers_of(node: Plain, depth: int = 0) -> Any:
     """A plain answer (answer_data.plain_answer) -> nested lists of floats; AnswerError for anything else."""
     kind, name = node["t"], node["type"]
@@ -66,7 +75,7 @@ def numbers_of(node: Plain, depth: int = 0) -> Any:
         if node["size"] > MAX_ITEMS:
             raise AnswerError(f"Too many components ({node['size']}).", "shape")
         if "v" in node:
-            return node["v"]
+            return plain_floats(node["v"])
         if "items" in node:
             return numbers_of(node["items"], depth)
         raise AnswerError(f"An array of dtype {node['dtype']} cannot be read; expected real numbers.", "type")

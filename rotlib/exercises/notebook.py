@@ -5,12 +5,18 @@ any variant), ``answer = None  # ...`` and ``check(id, answer)``, whose result d
 """
 from __future__ import annotations
 
+import importlib
 from typing import Any
+
+
+def nbformat_module() -> Any:
+    """nbformat (untyped), imported only where notebooks are written or read."""
+    return importlib.import_module("nbformat")
 
 
 def notebook_setup_cells(variant: int = 0) -> list[Any]:
     """Imports and ``set_variant``; the notebook metadata ``rotlib.variant`` should hold the same seed."""
-    import nbformat  # only the notebook exporter needs it
+    nbformat = nbformat_module()
 
     text = (
         "# Exercise helpers: check(id, answer) prints a verdict and a hint; params(id) gives the numbers\n"
@@ -25,9 +31,9 @@ def notebook_setup_cells(variant: int = 0) -> list[Any]:
 
 def notebook_cells(exercise_id: str, seed: int | None = None) -> list[Any]:
     """Markdown statement + an empty answer cell with its ``check`` call, for one exercise."""
-    import nbformat
-
-    from . import get, statement
+    nbformat = nbformat_module()
+    from . import statement
+    from .registry import get
 
     exercise = get(exercise_id)
     markdown = f"### Exercise: {exercise.title}\n\n`{exercise_id}`\n\n{statement(exercise_id, seed)}"
@@ -53,9 +59,8 @@ def show(exercise_id: str, seed: int | None = None) -> None:
 
     text = statement(exercise_id, seed)
     try:
-        from IPython.display import Markdown, display
-
-        display(Markdown(text))
+        display: Any = importlib.import_module("IPython.display")
+        display.display(display.Markdown(text))
     except ImportError:
         print(text)
     return None
@@ -63,8 +68,7 @@ def show(exercise_id: str, seed: int | None = None) -> None:
 
 def assignment_notebook(title: str, exercise_ids: list[str], variant: int, metadata: dict[str, Any]) -> Any:
     """A whole notebook of exercises for one variant (the grader's ``--release`` writes one per student)."""
-    import nbformat
-
+    nbformat = nbformat_module()
     intro = nbformat.v4.new_markdown_cell(
         f"# {title}\n\nAnswer each exercise in its code cell (replace `None`), run it, and hand this notebook in. "
         "`check` tells you whether an answer is right; the grader runs the notebook again and checks it.")
