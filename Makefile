@@ -22,10 +22,10 @@ book: venv browser-deps
 	$(PY) tools/build_pdf.py
 
 # Debian's Chromium (browser tests, PDF printing; never a browser download of playwright's own)
-# and poppler-utils (pdftotext/pdfinfo/pdfimages for the PDF tests).
-BROWSER_DEBS := chromium poppler-utils
+# poppler-utils (pdftotext/pdfinfo/pdfimages for the PDF tests) and bubblewrap (the grader's sandbox).
+BROWSER_DEBS := chromium poppler-utils bubblewrap
 browser-deps:
-	@command -v chromium >/dev/null 2>&1 && command -v pdftotext >/dev/null 2>&1 || { \
+	@command -v chromium >/dev/null 2>&1 && command -v pdftotext >/dev/null 2>&1 && command -v bwrap >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BROWSER_DEBS) >/dev/null; \
 	  else echo "the browser and PDF steps need Debian's packages: sudo apt-get install $(BROWSER_DEBS)"; fi; }
 
@@ -39,6 +39,7 @@ bench: venv
 	$(PY) bench/bench_rotlib.py
 	$(PY) bench/bench_build.py
 	$(PY) bench/bench_pages.py
+	$(PY) bench/bench_grade.py
 
 clean:
 	rm -rf _build .jupyter_cache

@@ -347,7 +347,7 @@ def write_outputs(records: list[Record], assignment: assignments.Assignment, out
     for record in records:
         if assignments.STUDENT_ID.fullmatch(record["student"]) and record["status"] != "duplicate":
             suffix = "html" if options.feedback == "html" else "md"
-            name = record["student"].lstrip("-.") or "student"
+            name = record["student"] if record["student"][0] not in "-." else "_" + record["student"]
             (feedback / f"{name}.{suffix}").write_text(feedback_text(record, assignment, options.feedback == "html"))
 
 

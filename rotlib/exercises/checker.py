@@ -115,7 +115,7 @@ def read_text(text: str, spec: dict):
     return value
 
 
-def read_plain(node: Plain, spec: dict) -> Any:
+def read_plain(node: Plain, spec: dict[str, Any]) -> Any:
     """A plain answer -> judge input (nested lists of floats, or an expression tree); AnswerError otherwise."""
     kind = node["t"]
     if kind == "none":
@@ -139,7 +139,7 @@ def read_plain(node: Plain, spec: dict) -> Any:
     return value
 
 
-def read_answer(answer: object, spec: dict) -> Any:
+def read_answer(answer: object, spec: dict[str, Any]) -> Any:
     """Any student answer -> judge input, read through its plain form (what the grader sees)."""
     return read_plain(plain_answer(answer), spec)
 
@@ -147,12 +147,12 @@ def read_answer(answer: object, spec: dict) -> Any:
 UNICODE_MINUS_NOTE = f" (The sign '{UNICODE_MINUS}' was read as a minus, '-'.)"
 
 
-def check_spec(spec: dict, answer: object) -> CheckResult:
+def check_spec(spec: dict[str, Any], answer: object) -> CheckResult:
     """Verdict for one spec; catches everything, so a hostile answer gets feedback, never an exception."""
     return check_plain(spec, plain_answer(answer))
 
 
-def check_plain(spec: dict, node: Plain) -> CheckResult:
+def check_plain(spec: dict[str, Any], node: Plain) -> CheckResult:
     """Verdict on a plain answer (what ``check`` logged); the grader calls this on the logged JSON."""
     meta = {"exercise": spec.get("id", ""), "seed": spec.get("seed", 0)}
     try:

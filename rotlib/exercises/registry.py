@@ -102,7 +102,7 @@ EXACT_TOLERANCE = {"tol": 1e-9, "rtol": 1e-9}
 EXACT_DECIMALS = 3
 
 
-def is_exact(reference) -> bool:
+def is_exact(reference: object) -> bool:
     """Does every entry have an exact value with at most 3 decimals (integers, halves, 0.125, 2.75...)?
 
     Such answers are judged to 1e-9 (12.01 is not 12): typing them exactly is always possible and
