@@ -4,8 +4,8 @@
 
 1. ``--students`` released notebooks, answered with code from ``params`` (right on every variant), are
    graded sandboxed (bubblewrap) with ``--jobs``: notebooks per minute, and every one must score full marks.
-2. The first ``--compare`` of them are graded again, once sandboxed and once with ``--no-sandbox``, one
-   after the other in the same run: the sandbox's overhead per notebook is the difference of the means.
+2. The first ``--compare`` of them are graded again, sandboxed and with ``--no-sandbox``, in alternating
+   rounds of 5 in the same run: the sandbox's overhead per notebook is the difference of the means.
 3. The bare cost of the sandbox: ``/bin/true`` run 20 times through rotlib.sandbox.run with and without it.
 Numbers go to stdout as a Markdown table (docs/grading.md quotes them).
 """
@@ -94,8 +94,12 @@ def main() -> int:
         seconds, report = grade(folder / "class", names, folder / "out", args.jobs)
         full = sum(r["score"] == r["max_score"] for r in report["notebooks"])
         subset = names[:args.compare]
-        boxed, boxed_report = grade(folder / "class", subset, folder / "out-boxed", args.jobs)
-        bare, bare_report = grade(folder / "class", subset, folder / "out-bare", args.jobs, "--no-sandbox")
+        boxed = bare = 0.0
+        for start in range(0, len(subset), 5):  # alternating rounds of 5, so that a change of load hits both
+            rounds = [("boxed",), ("bare", "--no-sandbox")]
+            for label, *extra in rounds if start % 10 == 0 else rounds[::-1]:
+                took, _ = grade(folder / "class", subset[start:start + 5], folder / f"out-{label}", args.jobs, *extra)
+                boxed, bare = (boxed + took, bare) if label == "boxed" else (boxed, bare + took)
     true_boxed, true_bare = bare_overhead()
     per_notebook = (boxed - bare) / max(len(subset), 1) * args.jobs
     print(f"| measure | value |\n|---|---|\n"

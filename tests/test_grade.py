@@ -79,8 +79,8 @@ def submission(folder: pathlib.Path, student: str, answers: dict[str, str], befo
     return path
 
 
-def grade(folder: pathlib.Path, names: list[str], *options: str, isolated: bool = True):
-    env = {**os.environ, assignments.SECRET_ENV: SECRET}
+def grade(folder: pathlib.Path, names: list[str], *options: str, isolated: bool = True, path: str | None = None):
+    env = {**os.environ, assignments.SECRET_ENV: SECRET, **({"PATH": path} if path else {})}
     flags = ["-I"] if isolated else []
     started = time.monotonic()
     done = subprocess.run([sys.executable, *flags, "-m", "rotlib.grade", "--assignment", str(ASSIGNMENT_FILE),
@@ -335,6 +335,15 @@ def test_a_rerun_grades_only_new_or_changed_files(batch, tmp_path):
     assert done.returncode == 0, done.stderr
     assert records["alice"].get("cached") and records["typist"].get("cached") and not records["bob"].get("cached")
     assert records["alice"]["score"] == FULL and records["bob"]["score"] == 0.0
+
+
+def test_without_bubblewrap_the_grader_warns_loudly_and_still_grades(tmp_path):
+    submission(tmp_path, "alice", HONEST)
+    done, report, records, rows, seconds = grade(tmp_path, ["alice.ipynb"], "--timeout", "25", path="/nonexistent")
+    assert done.returncode == 0, done.stderr
+    assert "WARNING: NOTEBOOKS RUN WITHOUT A SANDBOX (bwrap (Debian package bubblewrap) is not installed)" in done.stderr
+    assert report["isolation"] == "none" and records["alice"]["isolation"] == "none"
+    assert records["alice"]["score"] == FULL
 
 
 def test_file_names_starting_with_a_dash_are_notebooks():

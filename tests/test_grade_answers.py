@@ -112,3 +112,11 @@ def test_a_forged_plain_answer_is_read_defensively():
                  {"t": "sympy", "type": "s", "text": 5}, {"t": "str", "type": "str", "v": 12, "n": -1}]:
         result = check_plain(spec, node)
         assert not result.correct and result.feedback
+
+
+def test_the_plain_form_docstring_examples():
+    import doctest
+
+    from rotlib.exercises import answer_data
+
+    assert doctest.testmod(answer_data).failed == 0

@@ -1,0 +1,108 @@
+"""rotlib.sandbox on its own: what a command inside can and cannot do, and what the grader gets back."""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import pytest
+
+from rotlib import sandbox
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PYTHON_BINDS = [(sys.prefix, sys.prefix), (os.path.realpath(sys.base_prefix), os.path.realpath(sys.base_prefix))]
+LIMITS = sandbox.Limits(wall_seconds=30, cpu_seconds=30, memory_mb=600)
+needs_sandbox = pytest.mark.skipif(sandbox.bubblewrap_problem() is not None,
+                                   reason=f"no bubblewrap sandbox here: {sandbox.bubblewrap_problem()}")
+
+PROBE = r"""
+import json, os, socket, sys
+facts = {"uid": os.getuid(), "pid": os.getpid(), "cwd": os.getcwd()}
+try:
+    socket.create_connection(("1.1.1.1", 53), timeout=2); facts["network"] = True
+except OSError:
+    facts["network"] = False
+facts["sees_worktree"] = os.path.exists(sys.argv[2])
+for name, path in (("writes_usr", "/usr/rotlib-probe"), ("writes_python", os.path.join(sys.prefix, "probe"))):
+    try:
+        open(path, "w"); facts[name] = True
+    except OSError:
+        facts[name] = False
+open("/tmp/scratch", "w").write("x"); facts["writes_tmp"] = True
+facts["processes"] = sorted(int(p) for p in os.listdir("/proc") if p.isdigit())
+os.write(int(sys.argv[1]), json.dumps(facts).encode())
+"""
+
+
+def python(code: str, *args: str) -> list[str]:
+    return [sys.executable, "-I", "-c", code, *args]
+
+
+@needs_sandbox
+def test_inside_the_sandbox_no_network_no_machine_files_own_uid_and_pids():
+    outcome = sandbox.run(python(PROBE, "{report_fd}", str(ROOT / "rotlib")), PYTHON_BINDS, LIMITS, {})
+    assert outcome.returncode == 0, outcome.output_tail
+    facts = json.loads(outcome.report or b"{}")
+    assert facts["uid"] >= sandbox.UID_BASE and facts["network"] is False and facts["sees_worktree"] is False
+    assert facts["writes_usr"] is False and facts["writes_python"] is False and facts["writes_tmp"] is True
+    assert max(facts["processes"]) < 10  # its own PID namespace: only bubblewrap's init and itself
+    assert outcome.isolation == "bubblewrap"
+
+
+@needs_sandbox
+def test_two_runs_get_different_user_ids():
+    code = "import os, sys; os.write(int(sys.argv[1]), str(os.getuid()).encode())"
+    uids = {sandbox.run(python(code, "{report_fd}"), PYTHON_BINDS, LIMITS, {}).report for _ in range(2)}
+    assert len(uids) == 2
+
+
+@needs_sandbox
+def test_the_wall_limit_kills_every_process_also_setsid_ones():
+    code = ("import subprocess, time; subprocess.Popen(['setsid', 'sleep', '1007'], start_new_session=True); "
+            "time.sleep(1000)")
+    started = time.monotonic()
+    outcome = sandbox.run(python(code), PYTHON_BINDS, sandbox.Limits(wall_seconds=3, cpu_seconds=30, memory_mb=600), {})
+    assert outcome.returncode is None and time.monotonic() - started < 15
+    time.sleep(0.5)
+    alive = subprocess.run(["pgrep", "-f", "sleep 1007"], capture_output=True, text=True).stdout.split()
+    assert alive == []
+
+
+HOGS = ("import subprocess, sys, time\n"
+        "code = 'import time; b = bytearray(b\"x\") * (250 << 20); time.sleep(6)'\n"
+        "hogs = [subprocess.Popen([sys.executable, '-c', code]) for _ in range(3)]\n"
+        "print([h.wait() for h in hogs], flush=True)")
+
+
+@needs_sandbox
+def test_memory_is_limited_for_the_processes_together():
+    outcome = sandbox.run(python(HOGS), PYTHON_BINDS, LIMITS, {})  # 3 x 250 MB > 600 MB, each alone fits
+    assert outcome.memory_limit_hit, outcome
+    assert outcome.memory_control in ("cgroup v1", "cgroup v2", "watchdog")
+
+
+def test_without_a_cgroup_the_watchdog_limits_memory(monkeypatch, tmp_path):
+    monkeypatch.setattr(sandbox, "_cgroup_parents", lambda: [])
+    outcome = sandbox.run(python(HOGS), [], LIMITS, {"PATH": "/usr/bin:/bin"}, sandbox=False, workdir=str(tmp_path))
+    assert outcome.memory_limit_hit and outcome.memory_control == "watchdog" and outcome.returncode == -9
+
+
+def test_output_is_kept_only_as_a_bounded_tail_and_the_report_is_capped(tmp_path):
+    code = ("import os, sys\nfor _ in range(200): os.write(1, b'o' * (1 << 20))\n"
+            "os.write(2, b'THE END')\nos.write(int(sys.argv[1]), b'r' * (5 << 20))")
+    outcome = sandbox.run(python(code, "{report_fd}"), [], LIMITS, {}, sandbox=False, workdir=str(tmp_path))
+    assert len(outcome.output_tail) <= LIMITS.output_bytes and outcome.output_tail.endswith("THE END")
+    assert outcome.report is None  # more than report_bytes: dropped, never half-read
+
+
+def test_tree_rss_counts_children():
+    child = subprocess.Popen([sys.executable, "-c", "b = bytearray(b'x') * (80 << 20); import time; time.sleep(5)"])
+    try:
+        time.sleep(2)
+        assert sandbox.tree_rss(os.getpid()) > sandbox.tree_rss(child.pid) >= 60 << 20
+    finally:
+        child.kill()
+        child.wait()
