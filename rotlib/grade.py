@@ -321,7 +321,7 @@ def feedback_text(record: Record, assignment: assignments.Assignment, as_html: b
     if not as_html:
         return "\n".join(lines) + "\n"
     body = []
-    for line in lines:
+    for line in (re.sub(r"`([^`]*)`", r"<code>\1</code>", line) for line in lines):
         if line.startswith("## "):
             body.append(f"<h2>{line[3:]}</h2>")
         elif line.startswith("# "):

@@ -401,3 +401,15 @@ def test_gradebook_cells_cannot_become_spreadsheet_formulas():
     from rotlib.grade import csv_cell
 
     assert csv_cell("=HYPERLINK(1)") == "'=HYPERLINK(1)" and csv_cell("-dash") == "'-dash" and csv_cell("bob") == "bob"
+
+
+def test_html_feedback_escapes_everything_from_the_notebook():
+    from rotlib.grade import feedback_text
+
+    record = {"student": "eve", "score": 0.0, "max_score": 1.0, "status": "ok", "errors": ["cell 3: <img onerror=x>"],
+              "notes": [], "exercises": [{"id": "q-multiply", "points": 0.0, "max_points": 1.0, "correct": False,
+                                          "feedback": "A __main__.<script>alert(1)</script> cannot be read",
+                                          "hint": "type", "expected": "[0, 6, 0, 12]"}]}
+    page = feedback_text(record, assignments.load(ASSIGNMENT_FILE), as_html=True)
+    assert "<script>" not in page and "&lt;script&gt;" in page and "<img" not in page
+    assert "<h2>q-multiply: not correct (0 / 1)</h2>" in page and "Expected: <code>[0, 6, 0, 12]</code>" in page
