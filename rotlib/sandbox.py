@@ -71,7 +71,7 @@ class Limits:
 
 @dataclass
 class Outcome:
-    returncode: int | None  # None: killed by the wall-clock limit
+    returncode: int | None  # None: killed at the wall-clock limit; -9: killed by the memory watchdog
     report: bytes | None  # None: nothing, or more than report_bytes
     output_tail: str
     seconds: float
@@ -347,8 +347,9 @@ def run(command: list[str], read_only: list[tuple[str, str]], limits: Limits, en
     report_stream.close()
     if child.stdout is not None:
         child.stdout.close()
-    return Outcome(None if returncode is None and not watchdog_hit else (returncode if returncode is not None else -9),
-                   box[0] if box else None, bytes(tail).decode("utf-8", errors="replace"),
+    if watchdog_hit:
+        returncode = -signal.SIGKILL
+    return Outcome(returncode, box[0] if box else None, bytes(tail).decode("utf-8", errors="replace"),
                    round(time.monotonic() - started, 2), hit, "bubblewrap" if sandbox else "none",
                    memory.version or "watchdog")
 
