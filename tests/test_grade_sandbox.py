@@ -61,14 +61,20 @@ def test_two_runs_get_different_user_ids():
 
 @needs_sandbox
 def test_the_wall_limit_kills_every_process_also_setsid_ones():
-    code = ("import subprocess, time; subprocess.Popen(['setsid', 'sleep', '1007'], start_new_session=True); "
+    code = ("import subprocess, time; subprocess.Popen(['setsid', 'sleep', '1007.5'], start_new_session=True); "
             "time.sleep(1000)")
     started = time.monotonic()
     outcome = sandbox.run(python(code), PYTHON_BINDS, sandbox.Limits(wall_seconds=3, cpu_seconds=30, memory_mb=600), {})
     assert outcome.returncode is None and time.monotonic() - started < 15
     time.sleep(0.5)
-    alive = subprocess.run(["pgrep", "-f", "sleep 1007"], capture_output=True, text=True).stdout.split()
-    assert alive == []
+    assert [pid for pid in os.listdir("/proc") if pid.isdigit() and "sleep 1007.5" in cmdline(pid)] == []
+
+
+def cmdline(pid: str) -> str:
+    try:
+        return pathlib.Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")
+    except OSError:
+        return ""
 
 
 HOGS = ("import subprocess, sys, time\n"
