@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: book test pdf bench clean venv browser-deps
+.PHONY: book test pdf bench clean venv browser-deps node-deps
 
 venv: $(STAMP)
 
@@ -29,7 +29,18 @@ browser-deps:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BROWSER_DEBS) >/dev/null; \
 	  else echo "the browser and PDF steps need Debian's packages: sudo apt-get install $(BROWSER_DEBS)"; fi; }
 
-test: venv browser-deps
+# axe-core for the accessibility tests, exactly as pinned in package-lock.json (node_modules/ stays out of git).
+NODE_STAMP := node_modules/.package-lock.json
+node-deps: $(NODE_STAMP)
+
+$(NODE_STAMP): package.json package-lock.json
+	@command -v npm >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq npm >/dev/null; \
+	  else echo "the accessibility tests need npm: sudo apt-get install npm"; exit 1; fi; }
+	npm ci --ignore-scripts --no-audit --no-fund
+	touch $(NODE_STAMP)
+
+test: venv browser-deps node-deps
 	$(PY) -m pytest
 
 pdf: venv browser-deps

@@ -60,18 +60,21 @@ sphinx:
     extensions: [sphinx_togglebutton, sphinx_copybutton, myst_nb, jupyter_book, sphinx_comments, sphinx_external_toc,
                  sphinx.ext.intersphinx, sphinx_design, sphinx_book_theme, sphinx_proof, sphinx_exercise,
                  rotlib_book]
-    # MathJax is self-hosted: _ext/rotlib_book.py copies it into <site>/_static/mathjax after the build
-    # (it is kept out of _static/ because Jupyter Book adds every .js file there to every page).
-    mathjax_path: mathjax/tex-chtml-full.js
+    # MathJax 3 is self-hosted: _ext/rotlib_book.py copies the components below (not the 1.3 MB "-full"
+    # bundle) into <site>/_static/mathjax after the build (kept out of _static/ because Jupyter Book adds
+    # every .js file there to every page). Other TeX packages load on demand ([tex]/autoload).
+    # _static/rotlib-math.js typesets the first screen first, then the rest in batches; the printable
+    # build typesets everything at startup (see _ext/rotlib_book.py). No ui/menu: formulas are not Tab stops.
+    mathjax_path: mathjax/startup.js
     mathjax3_config:
-      tex:
-        tags: ams
-      # Lazy typesetting: math is typeset as it comes near the screen, so a long chapter shows its first
-      # screen of math early (the printable build typesets everything: see _ext/rotlib_book.py).
       loader:
-        load: ["ui/lazy"]
-      options:
-        lazyMargin: "600px"
+        load: ["input/tex-base", "[tex]/ams", "[tex]/boldsymbol", "[tex]/newcommand", "[tex]/autoload",
+               "[tex]/require", "output/chtml", "a11y/assistive-mml"]
+      tex:
+        packages: {"[+]": ["ams", "boldsymbol", "newcommand", "autoload", "require"]}
+        tags: ams
+      startup:
+        typeset: false
     html_css_files: ["rotlib-book.css"]
     nb_execution_raise_on_error: true
     nb_merge_streams: true

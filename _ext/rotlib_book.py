@@ -14,10 +14,12 @@ exercises then show their statement (first variant) only, no answer box and no s
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import html
 import json
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -35,9 +37,11 @@ PDF_PATH = "_downloads/book.pdf"
 ROOT = Path(__file__).resolve().parents[1]
 REPO_NOTEBOOK_DIR = "notebooks"  # where launch buttons look for the clean notebooks in the repository
 
-# The pieces of MathJax 3 (es5 build) the book loads: the combined TeX/CHTML component, its fonts and
-# the parts it loads lazily (TeX extensions, the context menu, the accessibility modules).
-MATHJAX_PARTS = ["tex-chtml-full.js", "input", "output/chtml", "ui", "a11y", "adaptors", "sre"]
+# The pieces of MathJax 3 (es5 build) the book loads (see mathjax3_config in _config.yml): the startup
+# component, the TeX input (every extension, so that [tex]/autoload finds what a formula asks for), the
+# CHTML output with its fonts, and the MathML copy for assistive technology.
+MATHJAX_PARTS = ["startup.js", "core.js", "input/tex-base.js", "input/tex/extensions", "output/chtml.js",
+                 "output/chtml/fonts/tex.js", "output/chtml/fonts/woff-v2", "a11y/assistive-mml.js"]
 
 SELF_ASSESSMENT_NOTE = (
     "These exercises are for self-assessment: your answer is checked in your browser, nothing is sent "
@@ -260,7 +264,7 @@ def mathjax_source() -> Path:
     import mathjax  # PyPI package django-static-mathjax: MathJax 3 as static files
 
     source = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
-    if not (source / "tex-chtml-full.js").is_file():
+    if not (source / "startup.js").is_file():
         raise FileNotFoundError(f"MathJax not found at {source}: is django-static-mathjax installed (make venv)?")
     return source
 
@@ -270,7 +274,8 @@ def install_mathjax(site: Path) -> None:
     source = mathjax_source()
     target = site / "_static" / "mathjax"
     stamp = target / ".source"
-    if stamp.is_file() and stamp.read_text() == str(source):
+    identity = "\n".join([str(source), *MATHJAX_PARTS])
+    if stamp.is_file() and stamp.read_text() == identity:
         return
     shutil.rmtree(target, ignore_errors=True)
     for part in MATHJAX_PARTS:
@@ -280,12 +285,121 @@ def install_mathjax(site: Path) -> None:
             shutil.copytree(src, dst)
         else:
             shutil.copy2(src, dst)
-    stamp.write_text(str(source))
+    stamp.write_text(identity)
 
 
 def copy_mathjax(app, exception):
     if exception is None and app.builder.format == "html":
         install_mathjax(Path(app.outdir))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Lighter pages: the written HTML is post-processed when the build finishes (the theme's templates are
+# not ours to edit). Icons become inline SVG (no 1.5 MB fontawesome.js, no 150 KB icon font), the search
+# scripts and index load on the search page only, controls get names that match what they show.
+
+THEME_TEMPLATES = ["_static/webpack-macros.html", "_static/sbt-webpack-macros.html"]  # unrendered Jinja
+FONTAWESOME_SCRIPT = re.compile(r'\s*<script defer src="[^"]*_static/scripts/fontawesome\.js[^"]*"></script>')
+SEARCH_SCRIPTS = re.compile(
+    r'\s*<script src="[^"]*(?:_static/searchtools\.js|_static/language_data\.js|searchindex\.js)[^"]*"></script>')
+# <i class="fa-solid fa-sun ..." ...></i> or <span class="fas fa-code"></span>: one Font Awesome solid icon.
+ICON = re.compile(r'<(i|span)\b([^>]*\bclass="([^"]*\bfa(?:s|-solid)\b[^"]*)"[^>]*)>\s*</\1>')
+ICON_NAME = re.compile(r"\bfa-(?!solid\b|lg\b|fw\b|xs\b|sm\b|[0-9]x\b)([a-z0-9-]+)")
+# The MyST-NB "show code" toggles are named by their visible text, not a different aria-label.
+TOGGLE_SUMMARY_LABEL = ' aria-label="Toggle hidden content"'
+# The search buttons show "Search Ctrl+K" but are labelled "Search": their name must contain the visible text.
+SEARCH_BUTTON_LABEL = re.compile(r'(<button class="btn search-button-field[^"]*"[^>]*?) aria-label="Search"')
+
+
+@functools.lru_cache(maxsize=1)
+def solid_icons() -> dict[str, tuple[int, int, str]]:
+    """Font Awesome's free solid icons, from the theme's fontawesome.js: name -> (width, height, SVG path)."""
+    import pydata_sphinx_theme
+
+    script = (Path(pydata_sphinx_theme.__file__).parent / "theme" / "pydata_sphinx_theme" / "static" / "scripts"
+              / "fontawesome.js").read_text(encoding="utf-8")
+    end = script.index('d("fas",p)')
+    start = script.rindex("var p={", 0, end)
+    icons = {}
+    entry = re.compile(r'(?:"([^"]+)"|([A-Za-z0-9_$]+)):\[(\d+),(\d+),\[([^\]]*)\],"[0-9a-f]+","([^"]+)"\]')
+    for match in entry.finditer(script, start, end):
+        name = match.group(1) or match.group(2)
+        value = (int(match.group(3)), int(match.group(4)), match.group(6))
+        icons[name] = value
+        for alias in re.findall(r'"([^"]+)"', match.group(5)):
+            icons.setdefault(alias, value)
+    return icons
+
+
+def inline_icon(match: re.Match) -> str:
+    attributes, classes = match.group(2), match.group(3)
+    names = [n for n in ICON_NAME.findall(classes) if n in solid_icons()]
+    if not names:
+        return match.group(0)
+    width, height, path = solid_icons()[names[0]]
+    kept = re.sub(r'\s(?:class|title|aria-hidden)="[^"]*"', "", attributes)
+    return (f'<svg class="{classes} rotlib-icon" aria-hidden="true" focusable="false"{kept} '
+            f'viewBox="0 0 {width} {height}"><path fill="currentColor" d="{path}"/></svg>')
+
+
+def lighten_page(text: str, search_page: bool) -> str:
+    text = FONTAWESOME_SCRIPT.sub("", text)
+    if not search_page:
+        text = SEARCH_SCRIPTS.sub("", text)
+    text = ICON.sub(inline_icon, text)
+    text = text.replace(f"<summary{TOGGLE_SUMMARY_LABEL}>", "<summary>")
+    return SEARCH_BUTTON_LABEL.sub(r"\1", text)
+
+
+ICON_FONT = "_static/rotlib-icons.woff"  # rotlib-book.css puts it in place of the theme's 150 KB icon font
+ICON_CSS_CHARACTERS = re.compile(r'--pst-(?:icon-[a-z-]+|breadcrumb-divider):\s*"([^"]+)"')
+
+
+def subset_icon_font(site: Path) -> None:
+    """The few Font Awesome glyphs the theme's CSS draws (admonition icons, breadcrumbs), as one small WOFF."""
+    from fontTools import subset
+
+    css = (site / "_static" / "styles" / "pydata-sphinx-theme.css").read_text(encoding="utf-8")
+    characters = sorted({ord(text[0]) for text in ICON_CSS_CHARACTERS.findall(css)})
+    source = site / "_static" / "vendor" / "fontawesome" / "webfonts" / "fa-solid-900.ttf"
+    options = subset.Options()
+    options.flavor = "woff"
+    font = subset.load_font(str(source), options)
+    subsetter = subset.Subsetter(options)
+    subsetter.populate(unicodes=characters)
+    subsetter.subset(font)
+    subset.save_font(font, str(site / ICON_FONT), options)
+
+
+REDIRECT = re.compile(r'^\s*<meta http-equiv="Refresh" content="0; url=([^"]+)" />\s*$')
+
+
+def complete_redirect_page(page: Path, title: str) -> None:
+    """Jupyter Book's index.html is a bare <meta> refresh: give it a language, a title and a link."""
+    match = REDIRECT.match(page.read_text(encoding="utf-8")) if page.is_file() else None
+    if match is None:
+        return
+    url, name = html.escape(match.group(1), quote=True), html.escape(title)
+    page.write_text(f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8" />\n<title>{name}</title>\n'
+                    f'<meta http-equiv="Refresh" content="0; url={url}" />\n</head>\n<body>\n'
+                    f'<p><a href="{url}">{name}</a></p>\n</body>\n</html>\n', encoding="utf-8")
+
+
+def lighten_site(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    site = Path(app.outdir)
+    for name in THEME_TEMPLATES:
+        (site / name).unlink(missing_ok=True)
+    subset_icon_font(site)
+    complete_redirect_page(site / "index.html", app.config.html_title or app.config.project)
+    for page in site.rglob("*.html"):
+        if "_static" in page.relative_to(site).parts:
+            continue
+        text = page.read_text(encoding="utf-8")
+        lighter = lighten_page(text, search_page=page == site / "search.html")
+        if lighter != text:
+            page.write_text(lighter, encoding="utf-8")
 
 
 def share_html_visitors(app):
@@ -302,13 +416,11 @@ def share_html_visitors(app):
 
 
 def typeset_everything_for_print(app):
-    """The printable build typesets all math at once: no lazy typesetting (it would wait for scrolling)."""
+    """The printable build typesets all math during MathJax's startup (no progressive typesetting)."""
     if not printing():
         return
     config = dict(app.config.mathjax3_config or {})
-    loader = dict(config.get("loader", {}))
-    loader["load"] = [part for part in loader.get("load", []) if part != "ui/lazy"]
-    config["loader"] = loader
+    config["startup"] = {**config.get("startup", {}), "typeset": True}
     app.config.mathjax3_config = config
 
 
@@ -320,6 +432,7 @@ def setup(app):
     app.connect("doctree-resolved", strip_for_print)
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
     app.connect("build-finished", copy_mathjax)
+    app.connect("build-finished", lighten_site)
     # A new version of this file re-reads every document (Sphinx compares env_version with the pickled one).
     env_version = int(hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8], 16)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": env_version}

@@ -1,10 +1,18 @@
-"""Page weight and time to typeset math, per chapter page, in headless Debian Chromium (offline).
+"""Page weight, first-screen math and load time per chapter page, in headless Debian Chromium (offline).
 
-For each chapter page of a built site (served on 127.0.0.1 by a stdlib http.server thread, every other
-request blocked): bytes transferred (all responses, cold cache); the time from navigation start until
-MathJax.startup.promise resolved (the math on and near the first screen typeset: the site typesets
-lazily); and until all the page's math is typeset when the rest is forced right after (lazyTypesetAll,
-what scrolling through the page would do). Target: first screen < 1.5 s on this machine.
+For each chapter page of a built site (served on 127.0.0.1 by a stdlib http.server thread that gzips text
+as a web host would; every other request blocked), on a cold cache:
+
+- weight: bytes on the wire (gzipped), requests, the heaviest single resource, and whether the search
+  index was fetched (it should only be when the reader searches);
+- first-screen math: time from navigation start until every formula whose box starts in the first
+  viewport (1280x800) is typeset (holds an ``mjx-container``), on localhost;
+- all math: time until every formula of the page is typeset (forced with ``lazyTypesetAll`` where the site
+  typesets lazily, as scrolling through the page would do);
+- DOMContentLoaded with Chromium's network emulation at 10 Mbit/s down and up, 40 ms latency.
+
+Targets (issue 12): <= 450 KiB gzipped per cold page, no resource > 200 KiB gzipped, first-screen math
+<= 0.5 s on localhost, DOMContentLoaded <= 1.5 s at 10 Mbit/s / 40 ms.
 
 Usage: python bench/bench_pages.py [--site DIR] [--runs N] [--write docs/site_benchmarks.md]
 Builds the site first (tools/build_book.py) when --site is not given and _build/html does not exist.
@@ -14,102 +22,163 @@ from __future__ import annotations
 import argparse
 import functools
 import gzip
+import http.server
 import statistics
 import subprocess
 import sys
+import threading
 from pathlib import Path
-from urllib.parse import unquote, urlsplit
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tools"), str(ROOT / "bench")]
 from conftest import chapter_stems  # noqa: E402
-from site_browser import MATHJAX_SCRIPT, launch, serve  # noqa: E402
+from site_browser import QuietHandler, launch  # noqa: E402
 import bench_build as site_report  # noqa: E402  (shared report helpers)
 
-TARGET_S = 1.5
-# Runs before any page script: records when MathJax's startup promise resolves (polling from the start,
-# so the promise is caught before typesetting can finish).
+TARGETS = {"page_kib": 450, "resource_kib": 200, "first_screen_s": 0.5, "dcl_throttled_s": 1.5}
+THROTTLE = {"offline": False, "latency": 40, "downloadThroughput": 10e6 / 8, "uploadThroughput": 10e6 / 8}
+VIEWPORT = {"width": 1280, "height": 800}
+COMPRESSIBLE = (".html", ".js", ".css", ".json", ".svg", ".txt", ".map", ".ttf", ".otf", ".woff")
+
+# Runs before any page script: records when the first screen's math and all math are typeset.
 TIMING_SCRIPT = """
 (() => {
-  const poll = setInterval(() => {
+  // typeset: MathJax's output is in place (ui/lazy leaves an empty mjx-container holding mjx-lazy until then)
+  const typeset = e => !!e.querySelector('mjx-container') && !e.querySelector('mjx-lazy');
+  const firstScreen = () => [...document.querySelectorAll('.math')]
+      .filter(e => e.getBoundingClientRect().top < innerHeight);
+  let forced = false;
+  const poll = () => {
+    if (document.readyState !== 'loading') {
+      const first = firstScreen();
+      if (window.__firstAt === undefined && window.__mathDone !== undefined && first.every(typeset)) {
+        window.__firstAt = performance.now();
+      }
+      const all = [...document.querySelectorAll('.math')];
+      if (window.__firstAt !== undefined && all.every(typeset)) { window.__allAt = performance.now(); return; }
+      if (window.__firstAt !== undefined && !forced && window.MathJax && MathJax.startup && MathJax.startup.document
+          && MathJax.startup.document.lazyTypesetAll) {
+        forced = true; MathJax.startup.document.lazyTypesetAll();
+      }
+    }
+    requestAnimationFrame(poll);
+  };
+  // MathJax's startup promise (if the page loads MathJax): the first screen only counts once it ran.
+  const wait = setInterval(() => {
     if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
-      clearInterval(poll);
-      MathJax.startup.promise.then(async () => {
-        window.__typesetAt = performance.now();
-        const doc = MathJax.startup.document;
-        if (doc.lazyTypesetAll) { await doc.lazyTypesetAll(); }
-        window.__allAt = performance.now();
-      });
+      clearInterval(wait); MathJax.startup.promise.then(() => { window.__mathDone = performance.now(); });
+    } else if (document.readyState === 'complete' && !document.querySelector('.math')) {
+      clearInterval(wait); window.__mathDone = window.__firstAt = window.__allAt = performance.now();
     }
   }, 2);
+  requestAnimationFrame(poll);
 })();
 """
 
 
-def measure(browser, url: str, base: str) -> dict:
-    context = browser.new_context()
+class GzipHandler(QuietHandler):
+    """Serves text files gzipped (Content-Encoding: gzip) when the browser accepts it, as a web host does."""
+
+    def send_head(self):
+        path = Path(self.translate_path(self.path))
+        if (path.suffix in COMPRESSIBLE and path.is_file()
+                and "gzip" in self.headers.get("Accept-Encoding", "")):
+            body = gzipped_bytes(path)
+            self.send_response(200)
+            self.send_header("Content-Type", self.guess_type(str(path)))
+            self.send_header("Content-Encoding", "gzip")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+            return None
+        return super().send_head()
+
+
+@functools.lru_cache(maxsize=None)
+def gzipped_bytes(path: Path) -> bytes:
+    return gzip.compress(path.read_bytes(), compresslevel=6, mtime=0)
+
+
+def serve_gzip(directory: Path):
+    handler = functools.partial(GzipHandler, directory=str(directory))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server, f"http://127.0.0.1:{server.server_address[1]}"
+
+
+def new_page(browser, base: str, outside: list[str]):
+    context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
-    page.add_init_script(TIMING_SCRIPT)
-    sizes: list[int] = []
-    outside: list[str] = []
 
     def route(route_, request):
-        if request.url.startswith(base):
+        if request.url.startswith(base) or request.url.startswith("data:"):
             route_.continue_()
         else:
             outside.append(request.url)
             route_.abort()
 
     page.route("**/*", route)
-    urls: list[str] = []
+    return context, page
+
+
+def measure(browser, url: str, base: str) -> dict:
+    """One cold load on localhost: weight and math times."""
+    outside: list[str] = []
+    context, page = new_page(browser, base, outside)
+    page.add_init_script(TIMING_SCRIPT)
+    resources: list[tuple[int, str]] = []
 
     def finished(request):
-        sizes.append(request.sizes()["responseBodySize"] + request.sizes()["responseHeadersSize"])
-        urls.append(request.url)
+        sizes = request.sizes()
+        resources.append((sizes["responseBodySize"] + sizes["responseHeadersSize"], request.url))
 
     page.on("requestfinished", finished)
     page.goto(url, wait_until="load")
-    has_math = page.evaluate(f"() => !!document.querySelector('{MATHJAX_SCRIPT}')")
-    if has_math:
-        page.wait_for_function("() => window.__allAt !== undefined", timeout=60000)
-        typeset_ms, all_ms = page.evaluate("() => [window.__typesetAt, window.__allAt]")
-    else:
-        typeset_ms = all_ms = page.evaluate("() => performance.getEntriesByType('navigation')[0].loadEventEnd")
+    page.wait_for_function("() => window.__allAt !== undefined", timeout=60000, polling=50)
+    first_ms, all_ms = page.evaluate("() => [window.__firstAt, window.__allAt]")
     page.wait_for_timeout(300)  # late requests (fonts MathJax asks for after typesetting)
-    math = page.evaluate("() => document.querySelectorAll('mjx-container').length")
+    math = page.evaluate("() => document.querySelectorAll('.math').length")
     context.close()
-    return {"bytes": sum(sizes), "requests": len(sizes), "urls": urls, "typeset_s": typeset_ms / 1000, "all_s": all_ms / 1000,
-            "math": math,
-            "has_math": has_math, "outside": outside}
+    heaviest = max(resources)
+    return {"bytes": sum(size for size, _ in resources), "requests": len(resources),
+            "heaviest": heaviest[0], "heaviest_url": heaviest[1].removeprefix(base).split("?")[0],
+            "search_index": any("searchindex.js" in u for _, u in resources),
+            "first_s": first_ms / 1000, "all_s": all_ms / 1000, "math": math, "outside": outside}
 
 
-@functools.lru_cache(maxsize=None)
-def gzipped_size(path: Path) -> int:
-    return len(gzip.compress(path.read_bytes(), compresslevel=6)) if path.is_file() else 0
-
-
-def gzipped_total(site: Path, base: str, urls: list[str]) -> int:
-    """What the same files weigh with gzip, as a web host would send them."""
-    return sum(gzipped_size(site / unquote(urlsplit(url).path).lstrip("/")) for url in urls if url.startswith(base))
+def measure_throttled(browser, url: str, base: str) -> float:
+    """DOMContentLoaded (s) of one cold load at 10 Mbit/s, 40 ms latency (Chromium network emulation)."""
+    context = browser.new_context(viewport=VIEWPORT)  # no request routing: it defeats the emulation
+    page = context.new_page()
+    session = context.new_cdp_session(page)
+    session.send("Network.enable")
+    session.send("Network.emulateNetworkConditions", THROTTLE)
+    page.goto(url, wait_until="domcontentloaded", timeout=60000)
+    dcl = page.evaluate("() => performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd")
+    context.close()
+    return dcl / 1000
 
 
 def run(site: Path, runs: int) -> list[dict]:
     from playwright.sync_api import sync_playwright
 
-    server, base = serve(site)
+    server, base = serve_gzip(site)
     rows = []
     try:
         with sync_playwright() as playwright:
             browser = launch(playwright)
             measure(browser, f"{base}/chapters/{chapter_stems()[0]}.html", base)  # warm the browser process
             for stem in chapter_stems():
-                samples = [measure(browser, f"{base}/chapters/{stem}.html", base) for _ in range(runs)]
-                times = [s["typeset_s"] for s in samples]
-                rows.append({"stem": stem, "bytes": samples[0]["bytes"], "requests": samples[0]["requests"],
-                             "gzip": gzipped_total(site, base, samples[0]["urls"]),
-                             "math": samples[0]["math"], "median_s": statistics.median(times), "max_s": max(times),
+                url = f"{base}/chapters/{stem}.html"
+                samples = [measure(browser, url, base) for _ in range(runs)]
+                dcl = [measure_throttled(browser, url, base) for _ in range(runs)]
+                first = samples[0]
+                rows.append({**{k: first[k] for k in ("bytes", "requests", "heaviest", "heaviest_url",
+                                                      "search_index", "math")},
+                             "stem": stem, "first_s": statistics.median(s["first_s"] for s in samples),
+                             "first_max_s": max(s["first_s"] for s in samples),
                              "all_s": statistics.median(s["all_s"] for s in samples),
-                             "has_math": samples[0]["has_math"],
+                             "dcl_s": statistics.median(dcl), "dcl_max_s": max(dcl),
                              "outside": sorted({u for s in samples for u in s["outside"]})})
             browser.close()
     finally:
@@ -117,25 +186,45 @@ def run(site: Path, runs: int) -> list[dict]:
     return rows
 
 
+def verdict(value: float, target: float) -> str:
+    return "meets" if value <= target else "MISSES"
+
+
 def table(rows: list[dict], runs: int) -> str:
-    lines = [f"Per chapter page, cold cache, {runs} runs each. *First screen*: median and worst time from navigation "
-             "start until `MathJax.startup.promise` resolved (math on and near the first screen typeset; the site "
-             "typesets lazily, as the reader scrolls). *All math*: median time until every formula of the page is "
-             "typeset when the rest is forced at once. Pages without math: until the load event. KiB as served by "
-             "python's http.server (no compression) and as the same files gzipped (what a web host sends). "
-             f"Target: first screen < {TARGET_S} s.", "",
-             "| page | KiB transferred | KiB gzipped | requests | formulas | first screen, median s | worst s | all math, median s "
-             "| outside requests |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"Per chapter page, cold cache, {runs} runs each, served gzipped from 127.0.0.1 (viewport 1280x800). "
+             "*KiB*: bytes on the wire, gzipped as a web host sends text. *Heaviest*: the largest single resource. "
+             "*First screen*: median (worst) time from navigation start until every formula starting in the first "
+             "viewport is typeset. *All math*: until every formula of the page is typeset. *DCL 10 Mbit*: "
+             "DOMContentLoaded, median (worst), with Chromium's network emulation at 10 Mbit/s, 40 ms latency. "
+             f"Targets: <= {TARGETS['page_kib']} KiB per page, no resource > {TARGETS['resource_kib']} KiB, first "
+             f"screen <= {TARGETS['first_screen_s']} s, DCL <= {TARGETS['dcl_throttled_s']} s.", "",
+             "| page | KiB | requests | heaviest resource (KiB) | search index loaded | formulas "
+             "| first screen s | all math s | DCL 10 Mbit s | outside requests |",
+             "|---|---:|---:|---|---|---:|---:|---:|---:|---:|"]
     for r in rows:
-        lines.append(f"| {r['stem']} | {r['bytes'] / 1024:.0f} | {r['gzip'] / 1024:.0f} | {r['requests']} | {r['math']} | {r['median_s']:.2f} | "
-                     f"{r['max_s']:.2f} | {r['all_s']:.2f} | {len(r['outside'])} |")
-    worst = max(r["max_s"] for r in rows)
-    lines += ["", f"Worst page: {worst:.2f} s ({'meets' if worst < TARGET_S else 'MISSES'} the {TARGET_S} s target); "
-              f"total {sum(r['bytes'] for r in rows) / 1024 / 1024:.1f} MiB "
-              f"({sum(r['gzip'] for r in rows) / 1024 / 1024:.1f} MiB gzipped) for {len(rows)} cold page loads. "
-              f"{site_report.chromium_version()}. {site_report.machine_line()}"]
+        lines.append(f"| {r['stem']} | {r['bytes'] / 1024:.0f} | {r['requests']} | {r['heaviest_url']} "
+                     f"({r['heaviest'] / 1024:.0f}) | {'yes' if r['search_index'] else 'no'} | {r['math']} "
+                     f"| {r['first_s']:.2f} ({r['first_max_s']:.2f}) | {r['all_s']:.2f} "
+                     f"| {r['dcl_s']:.2f} ({r['dcl_max_s']:.2f}) | {len(r['outside'])} |")
+    page_kib = max(r["bytes"] for r in rows) / 1024
+    resource_kib = max(r["heaviest"] for r in rows) / 1024
+    first = max(r["first_max_s"] for r in rows)
+    dcl = max(r["dcl_s"] for r in rows)
+    lines += ["", f"Heaviest page {page_kib:.0f} KiB ({verdict(page_kib, TARGETS['page_kib'])} the "
+              f"{TARGETS['page_kib']} KiB target); heaviest resource {resource_kib:.0f} KiB "
+              f"({verdict(resource_kib, TARGETS['resource_kib'])} {TARGETS['resource_kib']} KiB); worst first screen "
+              f"{first:.2f} s ({verdict(first, TARGETS['first_screen_s'])} {TARGETS['first_screen_s']} s); slowest "
+              f"median DCL at 10 Mbit/s {dcl:.2f} s ({verdict(dcl, TARGETS['dcl_throttled_s'])} "
+              f"{TARGETS['dcl_throttled_s']} s). {site_report.chromium_version()}. {site_report.machine_line()}"]
     return "\n".join(lines)
+
+
+def met(rows: list[dict]) -> bool:
+    return (max(r["bytes"] for r in rows) / 1024 <= TARGETS["page_kib"]
+            and max(r["heaviest"] for r in rows) / 1024 <= TARGETS["resource_kib"]
+            and max(r["first_max_s"] for r in rows) <= TARGETS["first_screen_s"]
+            and max(r["dcl_s"] for r in rows) <= TARGETS["dcl_throttled_s"]
+            and not any(r["outside"] for r in rows) and not any(r["search_index"] for r in rows))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -143,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--site", type=Path, default=None)
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--write", type=Path, default=ROOT / "docs" / "site_benchmarks.md")
+    parser.add_argument("--heading", default="Page weight and time to typeset")
     args = parser.parse_args(argv)
     site = args.site or ROOT / "_build" / "html"
     if not (site / "index.html").is_file():
@@ -151,8 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     text = table(rows, args.runs)
     print(text)
     if args.write:
-        site_report.update_section(args.write, "Page weight and time to typeset", text)
-    return 0 if max(r["max_s"] for r in rows) < TARGET_S and not any(r["outside"] for r in rows) else 1
+        site_report.update_section(args.write, args.heading, text)
+    return 0 if met(rows) else 1
 
 
 if __name__ == "__main__":

@@ -337,6 +337,6 @@ def test_download_links_return_files(browser_context, site_url, built_pdf):
 def test_mathjax_is_loaded_from_the_site(browser_context, site_url):
     context, _ = browser_context()
     page = first_page_with_math(context, site_url)
-    src = page.evaluate("() => [...document.scripts].map(s => s.src).find(s => s.includes('tex-chtml'))")
+    src = page.evaluate("() => [...document.scripts].map(s => s.src).find(s => s.includes('/mathjax/'))")
     assert src and src.startswith(site_url + "/_static/mathjax/"), src
     assert page.evaluate("() => MathJax.version").startswith("3.")

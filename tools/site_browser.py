@@ -10,7 +10,7 @@ from pathlib import Path
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking"]
-MATHJAX_SCRIPT = 'script[src*="mathjax/tex-chtml"]'  # Sphinx adds MathJax only to pages that hold math
+MATHJAX_SCRIPT = 'script[src*="_static/mathjax/"]'  # Sphinx adds MathJax only to pages that hold math
 
 
 class QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -36,15 +36,17 @@ def launch(playwright):
 def wait_for_math(page, timeout_ms: int = 15000, everything: bool = True) -> bool:
     """Wait until MathJax has typeset the page; False if the page loads no MathJax.
 
-    The site typesets lazily (math near the screen first): with ``everything`` the rest is typeset too,
-    as scrolling through the page would do."""
+    The site typesets the first screen first and the rest in batches (_static/rotlib-math.js, whose
+    ``rotlibMath.done`` says when all is typeset): with ``everything`` this waits for the rest too (an older
+    build's lazy typesetting, ui/lazy, is forced as scrolling through the page would do)."""
     if not page.evaluate(f"() => !!document.querySelector('{MATHJAX_SCRIPT}')"):
         return False
     page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=timeout_ms)
     page.evaluate("() => MathJax.startup.promise")
     if everything:
         page.evaluate("""async () => {
+            if (window.rotlibMath) { await window.rotlibMath.done; }
             const doc = MathJax.startup.document;
-            if (doc.lazyTypesetAll) { await doc.lazyTypesetAll(); }
+            if (doc && doc.lazyTypesetAll) { await doc.lazyTypesetAll(); }
         }""")
     return True

@@ -1,0 +1,108 @@
+/* Rotations book: site-wide behaviour on top of sphinx-book-theme.
+ * - The book-wide code switch: one button ("Show all code", aria-pressed) that opens or closes every
+ *   collapsed code cell of the page (cells tagged `hide-input`) and remembers the choice for every page
+ *   (localStorage "rotlib-code": "shown" or "hidden").
+ * - Buttons of the theme (colour mode, search, sidebars) keep the keyboard focus after they are used.
+ * - Search result snippets show "[formula]" instead of raw TeX. */
+(function () {
+  "use strict";
+  var STORAGE_KEY = "rotlib-code";
+  var CELLS = ".tag_hide-input > details.hide";
+
+  function stored() {
+    try { return window.localStorage.getItem(STORAGE_KEY); } catch (error) { return null; }
+  }
+
+  function store(value) {
+    try { window.localStorage.setItem(STORAGE_KEY, value); } catch (error) { /* private mode: no memory */ }
+  }
+
+  function codeCells() {
+    return Array.prototype.slice.call(document.querySelectorAll(CELLS));
+  }
+
+  function setAllCode(shown, button) {
+    codeCells().forEach(function (details) { details.open = shown; });
+    if (button) { button.setAttribute("aria-pressed", shown ? "true" : "false"); }
+  }
+
+  function addCodeSwitch() {
+    var cells = codeCells();
+    if (!cells.length) { return; }
+    var button = document.createElement("button");
+    button.type = "button";
+    button.className = "rotlib-code-switch";
+    button.textContent = "Show all code";
+    var shown = stored() === "shown";
+    setAllCode(shown, button);
+    button.addEventListener("click", function () {
+      var show = button.getAttribute("aria-pressed") !== "true";
+      setAllCode(show, button);
+      store(show ? "shown" : "hidden");
+    });
+    var bar = document.createElement("div");
+    bar.className = "rotlib-code-bar";
+    bar.appendChild(button);
+    var hint = document.createElement("span");
+    hint.className = "rotlib-code-hint";
+    hint.textContent = "(code behind each \u201cShow code cell source\u201d; remembered on every page)";
+    bar.appendChild(hint);
+    var article = document.querySelector("article.bd-article") || document.querySelector("main");
+    var anchor = article && (article.querySelector("ul.rotlib-downloads") || article.querySelector("h1"));
+    if (anchor && anchor.parentNode) {
+      anchor.parentNode.insertBefore(bar, anchor.nextSibling);
+    } else if (article) {
+      article.insertBefore(bar, article.firstChild);
+    }
+  }
+
+  /* The theme's buttons re-render or open dialogs; give the focus back to the pressed button when the
+   * page would otherwise drop it on <body>. */
+  var FOCUS_KEEPERS = ".theme-switch-button, .search-button, .search-button-field, .sidebar-toggle";
+
+  function keepFocus() {
+    var last = null;
+    document.addEventListener("click", function (event) {
+      var button = event.target.closest ? event.target.closest(FOCUS_KEEPERS) : null;
+      if (!button) { return; }
+      last = button;
+      setTimeout(function () {
+        var active = document.activeElement;
+        if (!active || active === document.body || active === document.documentElement) { button.focus(); }
+      }, 0);
+    }, true);
+    // A dialog (search, the sidebar on a phone) closed: back to the button that opened it.
+    document.addEventListener("close", function () {
+      if (!last) { return; }
+      var target = last;
+      setTimeout(function () {
+        var active = document.activeElement;
+        if (!active || active === document.body) { target.focus(); }
+      }, 0);
+    }, true);
+  }
+
+  function cleanSearchSnippets() {
+    if (!window.Search || typeof window.Search.htmlToText !== "function" || window.Search.rotlibClean) { return; }
+    var original = window.Search.htmlToText;
+    window.Search.htmlToText = function (htmlString, anchor) {
+      var doc = new DOMParser().parseFromString(htmlString, "text/html");
+      doc.querySelectorAll(".math").forEach(function (math) { math.replaceWith(doc.createTextNode("[formula]")); });
+      doc.querySelectorAll(".rotlib-variant-data, .rotlib-code-bar").forEach(function (node) { node.remove(); });
+      return original.call(this, doc.documentElement.outerHTML, anchor);
+    };
+    window.Search.rotlibClean = true;
+  }
+
+  function init() {
+    addCodeSwitch();
+    keepFocus();
+    cleanSearchSnippets();
+  }
+
+  if (document.readyState === "loading") {
+    document.addEventListener("DOMContentLoaded", init);
+  } else {
+    init();
+  }
+})();
