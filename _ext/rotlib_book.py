@@ -140,10 +140,10 @@ class RotlibExercises(SphinxDirective):
                                classes=["rotlib-exercise-title"])
         for index, seed in enumerate(seeds):
             variant = nodes.container(classes=["rotlib-variant"] + ([OTHER_VARIANT, "rotlib-hidden"] if index else []))
-            spec = nodes.container(classes=[INTERACTIVE])  # holds the reference answer: not printed
-            spec += raw_html(f'<div class="rotlib-variant-data" data-seed="{int(seed)}" hidden>'
-                             f'<script type="application/json" class="rotlib-spec">'
-                             f'{json_for_script(bank.web_spec(exercise_id, seed))}</script></div>')
+            spec = nodes.container(classes=[INTERACTIVE])  # the reference answer loads on demand: not printed
+            spec += raw_html(f'<div class="rotlib-variant-data" data-seed="{int(seed)}" hidden></div>')
+            answers_of(self.env).setdefault(self.env.docname, {})[answer_key(exercise_id, seed)] = \
+                bank.web_spec(exercise_id, seed)
             variant += spec
             variant += self.parse_text_to_nodes(bank.statement(exercise_id, seed))
             solution = nodes.container(classes=[SOLUTION])
@@ -155,7 +155,8 @@ class RotlibExercises(SphinxDirective):
             box += variant
         answer = nodes.container(classes=[INTERACTIVE])
         answer += raw_html(answer_box_html(exercise_id, randomized=len(seeds) > 1,
-                                           input_format=str(bank.web_spec(exercise_id, seeds[0]).get("format", ""))))
+                                           input_format=str(bank.web_spec(exercise_id, seeds[0]).get("format", "")),
+                                           answers=answers_file(self.env.docname)))
         box += answer
         box += nodes.paragraph(text="In the notebook:", classes=["rotlib-notebook-label"])
         code = nodes.literal_block(text=notebook_code(bank, exercise_id), language="python",
@@ -163,17 +164,62 @@ class RotlibExercises(SphinxDirective):
         box += code
         return box
 
-def answer_box_html(exercise_id: str, randomized: bool, input_format: str = "") -> str:
+# Answer data (each variant's checker spec, with the reference answer) is not in the page: the first Check
+# loads _static/rotlib-answers/<page>.js (a script, so that it also works from file:// when offline).
+ANSWERS_DIR = "_static/rotlib-answers"
+
+
+def answer_key(exercise_id: str, seed) -> str:
+    return f"{exercise_id}/{int(seed)}"
+
+
+def answers_file(docname: str) -> str:
+    return f"{ANSWERS_DIR}/{docname.replace('/', '--')}.js"
+
+
+def answers_of(env) -> dict:
+    if not hasattr(env, "rotlib_answers"):
+        env.rotlib_answers = {}
+    return env.rotlib_answers
+
+
+def purge_answers(app, env, docname):
+    answers_of(env).pop(docname, None)
+
+
+def merge_answers(app, env, docnames, other):
+    for docname in docnames:
+        if docname in answers_of(other):
+            answers_of(env)[docname] = answers_of(other)[docname]
+
+
+def write_answers(app, exception):
+    if exception is not None or app.builder.format != "html" or printing():
+        return
+    target = Path(app.outdir) / ANSWERS_DIR
+    shutil.rmtree(target, ignore_errors=True)
+    target.mkdir(parents=True, exist_ok=True)
+    for docname, specs in sorted(answers_of(app.env).items()):
+        (Path(app.outdir) / answers_file(docname)).write_text(
+            "window.rotlibAnswers = window.rotlibAnswers || {};\n"
+            f"Object.assign(window.rotlibAnswers, {json_for_script(specs)});\n", encoding="utf-8")
+
+
+def answer_box_html(exercise_id: str, randomized: bool, input_format: str = "", answers: str = "") -> str:
+    """The answer form; ``answers`` is the site path of the page's answer data (loaded at the first Check)."""
     ident = html.escape(exercise_id, quote=True)
     new_variant = '<button type="button" class="rotlib-new-variant">New variant</button>' if randomized else ""
     help_line = (f'<p class="rotlib-format" id="format-{ident}">{html.escape(input_format)}</p>'
                  if input_format else "")
     described = f' aria-describedby="format-{ident}"' if input_format else ""
-    return (f'<form class="rotlib-answer-form" data-exercise="{ident}" autocomplete="off">'
+    # Announces the statement of a new variant to screen readers (the visible statement changes silently).
+    announcer = '<p class="rotlib-variant-status visually-hidden" aria-live="polite"></p>' if randomized else ""
+    return (f'<form class="rotlib-answer-form" data-exercise="{ident}" data-answers="{html.escape(answers, quote=True)}" '
+            f'autocomplete="off">'
             f'<label for="answer-{ident}">Your answer</label>{help_line}'
             f'<input type="text" id="answer-{ident}" class="rotlib-answer" spellcheck="false"{described}>'
             f'<button type="submit" class="rotlib-check">Check</button>{new_variant}'
-            f'<p class="rotlib-feedback" role="status" aria-live="polite"></p></form>')
+            f'<p class="rotlib-feedback" role="status" aria-live="polite"></p>{announcer}</form>')
 
 
 def notebook_code(bank, exercise_id: str) -> str:
@@ -433,6 +479,9 @@ def setup(app):
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
     app.connect("build-finished", copy_mathjax)
     app.connect("build-finished", lighten_site)
+    app.connect("build-finished", write_answers)
+    app.connect("env-purge-doc", purge_answers)
+    app.connect("env-merge-info", merge_answers)
     # A new version of this file re-reads every document (Sphinx compares env_version with the pickled one).
     env_version = int(hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8], 16)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": env_version}

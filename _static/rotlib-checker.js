@@ -377,6 +377,7 @@
     }
     if (kind === "rotation_matrix") return rotationChordAngle(value, target) <= tol;
     if (kind === "euler") return rotationChordAngle(eulerMatrix(value, spec.seq), target) <= tol;
+    if (kind === "yesno") return Number(value) === Number(target);
     throw new Error("unknown answer kind " + kind);
   }
 
@@ -430,6 +431,7 @@
     if (kind === "rotation_quat") return "The same rotation as the answer (q and -q both count).";
     if (kind === "angle") return "Within " + tol + " rad of the answer (modulo 2π).";
     if (kind === "symbolic") return "Equal to the answer at every test point.";
+    if (kind === "yesno") return "Right: " + yesNoWord(spec.reference) + ".";
     return "Every entry matches the answer within the tolerance.";
   }
 
@@ -491,6 +493,7 @@
     for (i = 0; i < spec.mistakes.length; i++) {
       if (mistakeMatches(spec, value, spec.mistakes[i])) return [false, spec.mistakes[i].message, spec.mistakes[i].hint];
     }
+    if (spec.kind === "yesno") return [false, "Not correct: the answer is not " + yesNoWord(value) + ".", null];
     return [false, genericFeedback(spec, value), null];
   }
 
@@ -505,6 +508,32 @@
       throw error;
     }
     return JSON.stringify(shapeOf(value)) === JSON.stringify(spec.shape);
+  }
+
+  // Yes/no questions: yes/no, true/false (any case) or the numbers 1 and 0 (as rotlib/exercises/checker.py).
+  var YES_NO_WORDS = {yes: 1, no: 0, "true": 1, "false": 0};
+  var YES_NO_HELP = "Answer yes or no (true or false, 1 or 0 work too).";
+
+  function yesNoWord(value) { return Number(value) === 1 ? "yes" : "no"; }
+
+  function readYesNo(text) {  // -> [1 or 0, a note saying how a form other than yes/no was read]
+    var word = text.replace(/\u2212/g, "-").replace(/^[ \t\n\r\f\v\u00a0]+|[ \t\n\r\f\v\u00a0]+$/g, "").toLowerCase();
+    if (!word) throw new AnswerError("No answer yet: answer yes or no (true or false, 1 or 0 work too).", "empty");
+    if (Object.prototype.hasOwnProperty.call(YES_NO_WORDS, word)) {
+      var value = YES_NO_WORDS[word];
+      return [value, word === "yes" || word === "no" ? "" : " ('" + word + "' was read as " + yesNoWord(value) + ".)"];
+    }
+    var number;
+    try {
+      number = evaluateStructure(parseStructure(word));
+    } catch (error) {
+      if (error instanceof AnswerError) throw new AnswerError(YES_NO_HELP, "parse");
+      throw error;
+    }
+    if (typeof number !== "number" || (number !== 0 && number !== 1)) {
+      throw new AnswerError(YES_NO_HELP + " A number other than 1 or 0 is neither.", "parse");
+    }
+    return [number, " (" + number + " was read as " + yesNoWord(number) + "; you can also type yes or no.)"];
   }
 
   function readText(text, spec) {
@@ -522,15 +551,23 @@
   function check(spec, text) {
     var value, verdict;
     if (typeof text !== "string") return {correct: false, feedback: "No answer yet: type " + spec.expect + ".", hint: "empty"};
+    var note = "";
     try {
-      value = readText(text, spec);
+      if (spec.kind === "yesno") {
+        var read = readYesNo(text);
+        value = read[0];
+        note = read[1];
+      } else {
+        value = readText(text, spec);
+      }
       verdict = judge(spec, value);
     } catch (e) {
       if (e instanceof AnswerError) return {correct: false, feedback: e.message, hint: e.hint};
       return {correct: false, feedback: "The answer could not be read; expected " + spec.expect + ".", hint: "type"};
     }
     var feedback = verdict[1];
-    if (text.indexOf(UNICODE_MINUS) >= 0) feedback += UNICODE_MINUS_NOTE;
+    if (spec.kind === "yesno") feedback += note;
+    else if (text.indexOf(UNICODE_MINUS) >= 0) feedback += UNICODE_MINUS_NOTE;
     return {correct: verdict[0], feedback: feedback, hint: verdict[2]};
   }
 

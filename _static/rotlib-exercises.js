@@ -1,7 +1,9 @@
 /* Rotations book: wires the exercise answer boxes rendered by the `rotlib-exercises` directive.
- * Each exercise holds one `.rotlib-variant` per precomputed seed, each with its checker spec as JSON in
- * `<script type="application/json" class="rotlib-spec">`. The check runs here, with RotlibChecker
- * (_static/rotlib-checker.js): no server, no network. Feedback is set with textContent only. */
+ * Each exercise holds one `.rotlib-variant` per precomputed seed. The checker specs (with the reference
+ * answers) are not in the page: the first Check loads the page's answer data, a script named by the form's
+ * `data-answers` (relative to the site root), which fills `window.rotlibAnswers["<exercise>/<seed>"]`.
+ * The check runs here, with RotlibChecker (_static/rotlib-checker.js): no server. Feedback is set with
+ * textContent only; it is cleared as soon as the typed answer changes. */
 (function () {
   "use strict";
 
@@ -15,9 +17,37 @@
     return variants[index] || variants[0];
   }
 
-  function specOf(variant) {
-    var node = variant.querySelector("script.rotlib-spec");
-    return JSON.parse(node.textContent);
+  var loading = {};
+
+  function siteRoot() {
+    var root = document.documentElement.getAttribute("data-content_root");
+    if (root === null && window.DOCUMENTATION_OPTIONS) { root = DOCUMENTATION_OPTIONS.URL_ROOT || ""; }
+    return root || "";
+  }
+
+  function loadAnswers(form) {
+    var path = form.getAttribute("data-answers");
+    if (!path) { return Promise.reject(new Error("this page names no answer data")); }
+    if (!loading[path]) {
+      loading[path] = new Promise(function (resolve, reject) {
+        var script = document.createElement("script");
+        script.src = siteRoot() + path;
+        script.onload = function () { resolve(); };
+        script.onerror = function () {
+          delete loading[path];
+          reject(new Error("the answer data (" + path + ") did not load"));
+        };
+        document.head.appendChild(script);
+      });
+    }
+    return loading[path];
+  }
+
+  function specOf(exercise, form, variant) {
+    var key = form.getAttribute("data-exercise") + "/" + variant.querySelector(".rotlib-variant-data").getAttribute("data-seed");
+    var spec = (window.rotlibAnswers || {})[key];
+    if (!spec) { throw new Error("no answer data for " + key); }
+    return spec;
   }
 
   function showFeedback(form, correct, message) {
@@ -29,19 +59,34 @@
 
   function check(exercise, form) {
     var text = form.querySelector(".rotlib-answer").value;
-    var result;
-    try {
+    loadAnswers(form).then(function () {
       if (typeof RotlibChecker === "undefined") {
         throw new Error("the checker script (rotlib-checker.js) did not load");
       }
-      result = RotlibChecker.check(specOf(currentVariant(exercise)), text);
-    } catch (error) {
+      if (form.querySelector(".rotlib-answer").value !== text) { return; }  // changed meanwhile: no stale verdict
+      var result = RotlibChecker.check(specOf(exercise, form, currentVariant(exercise)), text);
+      var correct = result.correct === true;
+      var message = result.feedback || (correct ? "Correct." : "Not correct.");
+      showFeedback(form, correct, (correct ? "\u2713 " : "\u2717 ") + message);
+    }).catch(function (error) {
       showFeedback(form, null, "Could not check this answer: " + error.message);
-      return;
-    }
-    var correct = result.correct === true;
-    var message = result.feedback || (correct ? "Correct." : "Not correct.");
-    showFeedback(form, correct, (correct ? "\u2713 " : "\u2717 ") + message);
+    });
+  }
+
+  /* What a screen reader says when "New variant" changes the statement: the statement's text, with each
+   * formula as its MathML text (typeset) or its TeX source (not typeset yet). */
+  function statementText(variant) {
+    var parts = [];
+    Array.prototype.forEach.call(variant.children, function (child) {
+      if (child.matches(".rotlib-interactive, .rotlib-solution-part")) { return; }
+      var copy = child.cloneNode(true);
+      copy.querySelectorAll("mjx-container").forEach(function (math) {
+        var mml = math.querySelector("mjx-assistive-mml");
+        math.replaceWith(document.createTextNode(" " + (mml ? mml.textContent : "") + " "));
+      });
+      parts.push(copy.textContent);
+    });
+    return parts.join(" ").replace(/\s+/g, " ").trim();
   }
 
   function showVariant(exercise, index) {
@@ -57,6 +102,11 @@
     if (form) {
       form.querySelector(".rotlib-answer").value = "";
       showFeedback(form, null, "");
+      var status = form.querySelector(".rotlib-variant-status");
+      if (status) {
+        status.textContent = "New variant (" + (index + 1) + " of " + variants.length + "): " +
+          statementText(variants[index]);
+      }
     }
   }
 
@@ -67,6 +117,10 @@
     form.addEventListener("submit", function (event) {
       event.preventDefault();
       check(exercise, form);
+    });
+    // A verdict belongs to the answer it judged: editing the answer clears it.
+    form.querySelector(".rotlib-answer").addEventListener("input", function () {
+      if (form.querySelector(".rotlib-feedback").textContent) { showFeedback(form, null, ""); }
     });
     var next = form.querySelector(".rotlib-new-variant");
     if (next) {

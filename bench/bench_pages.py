@@ -45,8 +45,10 @@ TIMING_SCRIPT = """
 (() => {
   // typeset: MathJax's output is in place (ui/lazy leaves an empty mjx-container holding mjx-lazy until then)
   const typeset = e => !!e.querySelector('mjx-container') && !e.querySelector('mjx-lazy');
-  const firstScreen = () => [...document.querySelectorAll('.math')]
-      .filter(e => e.getBoundingClientRect().top < innerHeight);
+  const firstScreen = () => [...document.querySelectorAll('.math')].filter(e => {
+      const box = e.getBoundingClientRect();  // shown (not display: none) and starting on the first screen
+      return e.getClientRects().length > 0 && box.top < innerHeight && box.bottom > 0;
+  });
   let forced = false;
   const poll = () => {
     if (document.readyState !== 'loading') {

@@ -59,6 +59,14 @@ def test_mathjax_is_self_hosted(built_book):
     assert not built_book.site.joinpath("_static/rotlib-book.css").read_text().count("mathjax/")  # sanity
 
 
+def answer_data(built_book, stem: str) -> dict:
+    """The answer data a chapter page loads at its first Check (``window.rotlibAnswers`` entries)."""
+    text = (built_book.site / "_static" / "rotlib-answers" / f"chapters--{stem}.js").read_text()
+    match = re.search(r"Object\.assign\(window\.rotlibAnswers, (.*)\);\s*$", text, re.S)
+    assert match, f"{stem}: unexpected answer data file"
+    return json.loads(match.group(1))
+
+
 def test_exercise_blocks_carry_the_bank_specs(built_book):
     bank = pytest.importorskip("rotlib.exercises", reason="the exercise bank is not importable yet")
     found = 0
@@ -76,12 +84,15 @@ def test_exercise_blocks_carry_the_bank_specs(built_book):
             start = text.index(f'id="exercise-{exercise_id}"')
             end = text.find('<div class="rotlib-exercise', start + 1)
             block = text[start:end if end > 0 else len(text)]
-            specs = re.findall(r'data-seed="(\d+)" hidden><script type="application/json" class="rotlib-spec">(.*?)</script>',
-                               block, re.S)
-            assert [int(seed) for seed, _ in specs] == list(bank.variants(exercise_id)), exercise_id
-            for seed, spec in specs:
-                assert json.loads(spec) == json.loads(json.dumps(bank.web_spec(exercise_id, int(seed)))), exercise_id
+            seeds = [int(seed) for seed in re.findall(r'class="rotlib-variant-data" data-seed="(\d+)" hidden>', block)]
+            assert seeds == list(bank.variants(exercise_id)), exercise_id
+            assert '"reference"' not in block and "rotlib-spec" not in block  # answer data loads on demand
+            answers = answer_data(built_book, stem)
+            for seed in seeds:
+                spec = answers[f"{exercise_id}/{seed}"]
+                assert spec == json.loads(json.dumps(bank.web_spec(exercise_id, seed))), exercise_id
                 found += 1
+            specs = seeds
             assert f'check("{exercise_id}"' in html.unescape(re.sub(r"<[^>]+>", "", block)), exercise_id
             assert block.count("<details class=\"rotlib-solution\">") == len(specs)
             assert ("rotlib-new-variant" in block) == (len(specs) > 1)

@@ -127,10 +127,28 @@ def symbolic_inputs(exercise_id, seed, spec):
     return cases
 
 
+def yes_no_inputs(spec):
+    """Every accepted form of the right and the wrong answer, and text that is neither yes nor no."""
+    right, wrong = ("yes", "no") if spec["reference"] == 1 else ("no", "yes")
+    truth = {"yes": "true", "no": "false"}
+    number = {"yes": "1", "no": "0"}
+    cases = [(right, True, None, "yes/no word"), (right.upper(), True, None, "yes/no in capitals"),
+             (f" {truth[right]} ", True, None, "true/false"), (number[right], True, None, "1/0"),
+             (number[right] + ".0", True, None, "1/0 as a decimal"),
+             (wrong, False, None, "the other answer"), (truth[wrong], False, None, "the other answer as true/false"),
+             (number[wrong], False, None, "the other answer as 1/0")]
+    cases += [(t, False, h, "neither yes nor no") for t, h in
+              [("", "empty"), ("maybe", "parse"), ("2", "parse"), ("0.5", "parse"), ("-1", "parse"), ("[1]", "parse"),
+               ("yes!", "parse"), ("<script>alert(1)</script>", "parse"), ("1e400", "parse")]]
+    return cases
+
+
 def cases_for(exercise_id, seed, rng):
     spec = ex.web_spec(exercise_id, seed)
     if spec["kind"] == "symbolic":
         return symbolic_inputs(exercise_id, seed, spec)
+    if spec["kind"] == "yesno":
+        return yes_no_inputs(spec)
     solution = ex.solution(exercise_id, seed)
     cases = [(text(solution), True, None, "reference, full precision"),
              (text(solution, 3), True, None, "reference typed to 3 decimals"),

@@ -42,6 +42,7 @@ DEFAULTS = {
     "rotation_matrix": {"tol": 3e-3, "orth_tol": 1e-2},
     "euler": {"tol": 3e-3},
     "symbolic": {"rtol": 1e-6},
+    "yesno": {},  # yes = 1, no = 0 (see checker.read_yes_no)
 }
 NUMERIC_KINDS = tuple(k for k in DEFAULTS if k != "symbolic")
 
@@ -110,6 +111,8 @@ def matches(spec: dict, value, target) -> bool:
         return rotation_chord_angle(value, target) <= tol
     if kind == "euler":
         return rotation_chord_angle(euler_matrix(value, spec["seq"]), target) <= tol
+    if kind == "yesno":
+        return float(value) == float(target)
     raise ValueError(f"unknown answer kind {kind!r}")
 
 
@@ -142,6 +145,10 @@ def mistake_matches(spec: dict, value, mistake: dict) -> bool:
         other = spec["seq"].swapcase()
         return rotation_chord_angle(euler_matrix(candidate[1], other), spec["reference"]) <= spec["tol"]
     return matches(spec, candidate, spec["reference"])
+
+
+def yes_no_word(value) -> str:
+    return "yes" if float(value) == 1 else "no"
 
 
 def describe_shape(shape) -> str:
@@ -181,6 +188,8 @@ def judge(spec: dict, value) -> tuple[bool, str, str | None]:
     for mistake in spec["mistakes"]:
         if mistake_matches(spec, value, mistake):
             return False, mistake["message"], mistake["hint"]
+    if kind == "yesno":
+        return False, f"Not correct: the answer is not {yes_no_word(value)}.", None
     return False, generic_feedback(spec, value), None
 
 
@@ -195,6 +204,8 @@ def correct_feedback(spec: dict) -> str:
         return f"Within {tol:.6g} rad of the answer (modulo 2π)."
     if kind == "symbolic":
         return "Equal to the answer at every test point."
+    if kind == "yesno":
+        return f"Right: {yes_no_word(spec['reference'])}."
     return "Every entry matches the answer within the tolerance."
 
 

@@ -64,6 +64,51 @@ register(Exercise(
     solution_text=detect_solution_text, mistakes=detect_mistakes))
 
 
+# -- locked or not: a yes/no question -----------------------------------------------------------------
+
+def locked_params(rng, seed):
+    """Seed 0: a tilted gimbal that is not locked; other seeds locked or (sometimes) not, as lock_params."""
+    if seed == 0:
+        return {"angles": [math.radians(40), math.radians(25), math.radians(10)]}
+    return lock_params(rng, seed)
+
+
+def locked_statement(p):
+    return (f"A gimbal reports the orientation {given_matrix(p)} for Z-Y-X Euler angles "
+            "($R = R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$). Is the gimbal locked, that is, are its first and "
+            "third axes aligned?")
+
+
+def locked_solution(p) -> int:
+    """1 (yes) when cos(beta) = 0, i.e. |r31| = 1; 0 (no) otherwise."""
+    return int(abs(abs(lock_matrix(p)[2, 0]) - 1) < 1e-9)
+
+
+def locked_solution_text(p):
+    r31 = lock_matrix(p)[2, 0]
+    if locked_solution(p):
+        return (f"$r_{{31}} = -\\sin\\beta = {num(r31)}$, so $\\cos\\beta = 0$: **yes**, the gimbal is locked "
+                "(only $\\alpha \\mp \\gamma$ can be read off the matrix).")
+    return (f"$r_{{31}} = -\\sin\\beta = {num(r31)}$, so $|\\sin\\beta| < 1$ and $\\cos\\beta \\ne 0$: **no**, "
+            "the gimbal is not locked.")
+
+
+def locked_mistakes(p):
+    r31 = lock_matrix(p)[2, 0]
+    if locked_solution(p):
+        return [d.mistake("lock-condition", f"It is locked: r31 = -sin β = {r31:.5g}, so cos β = 0 and the first and "
+                          "third axes are aligned.", 0)]
+    return [d.mistake("lock-condition", f"Not locked: the gimbal locks only when |r31| = |sin β| = 1; here "
+                      f"|r31| = {abs(r31):.5g}.", 1)]
+
+
+register(Exercise(
+    id="gl-locked", chapter="gimbal_lock", title="Locked or not?", skill="detect gimbal lock (yes/no)",
+    kind="yesno", params=locked_params,
+    statement=locked_statement, solution=locked_solution, solution_text=locked_solution_text,
+    mistakes=locked_mistakes))
+
+
 # -- the combination that survives -----------------------------------------------------------------
 
 def combination_name(p) -> str:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .answers import judge, describe_shape
+from .answers import judge, describe_shape, yes_no_word
 from .parsing import (DECIMAL_COMMA_RE, MAX_ITEMS, UNICODE_MINUS, AnswerError, evaluate_structure, parse_expression,
                       parse_structure, shape_of, to_sympy)
 
@@ -115,10 +115,46 @@ def read_text(text: str, spec: dict):
     return value
 
 
+YES_NO_WORDS = {"yes": 1.0, "no": 0.0, "true": 1.0, "false": 0.0}
+YES_NO_HELP = "Answer yes or no (true or false, 1 or 0 work too)."
+
+
+def read_yes_no(answer) -> tuple[float, str]:
+    """A yes/no answer -> (1.0 for yes or 0.0 for no, a note saying how a form other than yes/no was read).
+
+    Accepted: yes/no, true/false (any case), the numbers 1 and 0, Python's True and False. Text other than
+    yes/no and Python's True/False get a note (numbers given as Python numbers do not: that form is deliberate)."""
+    if isinstance(answer, (bool, np.bool_)):
+        value = 1.0 if answer else 0.0
+        return value, f" ({bool(answer)} was read as {yes_no_word(value)}.)"
+    if isinstance(answer, str):
+        word = answer.replace(UNICODE_MINUS, "-").strip().lower()
+        if not word:
+            raise AnswerError(f"No answer yet: {YES_NO_HELP[0].lower()}{YES_NO_HELP[1:]}", "empty")
+        if word in YES_NO_WORDS:
+            value = YES_NO_WORDS[word]
+            return value, "" if word in ("yes", "no") else f" ('{word}' was read as {yes_no_word(value)}.)"
+        try:
+            number = evaluate_structure(parse_structure(word))
+        except AnswerError:
+            raise AnswerError(YES_NO_HELP, "parse") from None
+    elif isinstance(answer, numbers.Real):  # a Python number: the notebook's own choice, no note
+        if float(answer) not in (0.0, 1.0):
+            raise AnswerError(f"{YES_NO_HELP} A number other than 1 or 0 is neither.", "parse")
+        return float(answer), ""
+    else:
+        raise AnswerError(f"A {type_name(answer)} is not yes or no. {YES_NO_HELP}", "type")
+    if not isinstance(number, float) or number not in (0.0, 1.0):
+        raise AnswerError(f"{YES_NO_HELP} A number other than 1 or 0 is neither.", "parse")
+    return number, f" ({int(number)} was read as {yes_no_word(number)}; you can also type yes or no.)"
+
+
 def read_answer(answer, spec: dict):
     """Any student answer -> judge input; AnswerError with a clear message otherwise."""
     if answer is None or answer is Ellipsis:
         raise AnswerError(f"No answer yet: replace None with {spec['expect']}.", "empty")
+    if spec["kind"] == "yesno":
+        return read_yes_no(answer)[0]
     if isinstance(answer, bytes):
         raise AnswerError("Bytes are not an answer; give numbers or text.", "type")
     if isinstance(answer, str):
@@ -154,7 +190,9 @@ def check_spec(spec: dict, answer) -> CheckResult:
             correct, feedback = confirm_symbolic(spec, value)
     except Exception as error:
         return CheckResult(False, f"The answer could not be compared ({type(error).__name__}); expected {spec['expect']}.", "type", **meta)
-    if isinstance(answer, str) and UNICODE_MINUS in answer:
+    if spec["kind"] == "yesno":
+        feedback += read_yes_no(answer)[1]
+    elif isinstance(answer, str) and UNICODE_MINUS in answer:
         feedback += UNICODE_MINUS_NOTE
     return CheckResult(correct, feedback, hint, **meta)
 
@@ -211,6 +249,8 @@ def confirm_symbolic(spec: dict, tree) -> tuple[bool, str]:
 
 def input_help(shape, kind: str, symbols=()) -> str:
     """One line for the answer box: what to type (the grammar of parsing.py, in examples)."""
+    if kind == "yesno":
+        return "yes or no (true or false, 1 or 0 are read as yes or no)."
     if kind == "symbolic":
         names = ", ".join(symbols)
         return f"An expression in {names}, e.g. 2*{symbols[0]}^2 - sin({symbols[-1]})/3: + - * / ^, sin cos tan sqrt exp, pi."
@@ -229,6 +269,6 @@ def expected_text(shape, kind: str) -> str:
         return "an expression"
     words = {"rotation_quat": "a unit quaternion [w, x, y, z]", "quaternion": "a quaternion [w, x, y, z]",
              "euler": "three angles in radians [a, b, c]", "angle": "an angle in radians",
-             "rotation_matrix": "a 3x3 rotation matrix"}
+             "rotation_matrix": "a 3x3 rotation matrix", "yesno": "yes or no"}
     return words.get(kind, describe_shape(shape))
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 HINTS = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
-         "unnormalized", "sign", "combination", "shortest-path", "squared", "norm")
+         "unnormalized", "sign", "combination", "shortest-path", "squared", "norm", "lock-condition")
 
 
 def as_list(value):
