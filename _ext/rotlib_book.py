@@ -357,6 +357,12 @@ TOGGLE_SUMMARY_LABEL = ' aria-label="Toggle hidden content"'
 SEARCH_BUTTON_LABEL = re.compile(r'(<button class="btn search-button-field[^"]*"[^>]*?) aria-label="Search"')
 
 
+# An opening bracket right before inline math stays on the formula's line (on a phone it was left alone at
+# the end of a line, the formula starting the next one).
+BRACKET_BEFORE_MATH = re.compile(
+    r'(?<!<span class="rotlib-nobreak">)([(\[{])(<span class="math notranslate nohighlight">[^<]*</span>)')
+
+
 @functools.lru_cache(maxsize=1)
 def solid_icons() -> dict[str, tuple[int, int, str]]:
     """Font Awesome's free solid icons, from the theme's fontawesome.js: name -> (width, height, SVG path)."""
@@ -394,6 +400,7 @@ def lighten_page(text: str, search_page: bool) -> str:
         text = SEARCH_SCRIPTS.sub("", text)
     text = ICON.sub(inline_icon, text)
     text = text.replace(f"<summary{TOGGLE_SUMMARY_LABEL}>", "<summary>")
+    text = BRACKET_BEFORE_MATH.sub(r'<span class="rotlib-nobreak">\1\2</span>', text)
     return SEARCH_BUTTON_LABEL.sub(r"\1", text)
 
 

@@ -34,6 +34,22 @@
     }).then(function () { return typesetRest(rest.slice(BATCH)); });
   }
 
+  /* A display formula wider than its column scrolls inside its box (rotlib-book.css); it becomes a Tab stop
+   * so that a keyboard can scroll it too. Formulas that fit are never Tab stops. */
+  function markScrollable() {
+    document.querySelectorAll('mjx-container[display="true"]').forEach(function (box) {
+      var scrolls = box.scrollWidth > box.clientWidth + 1;
+      if (scrolls && !box.hasAttribute("tabindex")) { box.setAttribute("tabindex", "0"); }
+      if (!scrolls && box.getAttribute("tabindex") === "0") { box.removeAttribute("tabindex"); }
+    });
+  }
+
+  var resizeTimer = null;
+  window.addEventListener("resize", function () {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(markScrollable, 150);
+  });
+
   function start() {
     if (!window.MathJax || !MathJax.startup || !MathJax.startup.promise) { resolveDone(); return; }
     var progressive = !!(MathJax.config && MathJax.config.startup && MathJax.config.startup.typeset === false);
@@ -43,7 +59,7 @@
       var first = all.filter(nearScreen);
       var rest = all.filter(function (element) { return first.indexOf(element) < 0; });
       return MathJax.typesetPromise(first).then(function () { return typesetRest(rest); });
-    }).then(function () { resolveDone(); }, function (error) {
+    }).then(function () { markScrollable(); resolveDone(); }, function (error) {
       if (window.console) { console.error("MathJax: " + (error && error.message ? error.message : error)); }
       resolveDone();
     });

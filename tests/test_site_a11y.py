@@ -1,0 +1,423 @@
+"""The built site as a reader with a keyboard, a screen reader or a phone meets it (Debian's Chromium, offline).
+
+- axe-core (pinned in package-lock.json, installed by `make node-deps`) finds no WCAG 2.1 A/AA violation on
+  any page, in light and in dark mode, after all math is typeset;
+- keyboard: a skip link first, formulas are not Tab stops, the theme's buttons keep the focus, the
+  book-wide code switch is a real toggle button that remembers its state;
+- screen readers: every formula has a text form before and after typesetting, "New variant" is announced;
+- no display equation or code block is clipped or wider than the page at 375 px and 1280 px;
+- exercises: answer data loads only at the first Check, a verdict is cleared when the answer changes,
+  yes/no questions take yes/no/true/false/1/0; the search index loads only on the search page.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT, chapter_stems, wait_for_math
+
+pytestmark = [pytest.mark.book, pytest.mark.browser]
+
+STEMS = chapter_stems()
+DESKTOP = {"width": 1280, "height": 800}
+PHONE = {"width": 375, "height": 812}
+AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
+AXE_TAGS = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa"]
+
+
+def site_pages(site: Path) -> list[str]:
+    """Every reader-facing HTML page of the site (relative URLs), chapters first."""
+    pages = [f"chapters/{stem}.html" for stem in STEMS]
+    pages += sorted(p.name for p in site.glob("*.html") if p.name != "index.html")
+    return pages
+
+
+@pytest.fixture(scope="session")
+def axe_source() -> str:
+    if not AXE.is_file():
+        message = "axe-core is not installed: run `make node-deps` (npm ci, versions pinned in package-lock.json)"
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(message, pytrace=False)
+        pytest.skip(message)
+    return AXE.read_text(encoding="utf-8")
+
+
+def open_page(context, url: str):
+    page = context.new_page()
+    response = page.goto(url, wait_until="load")
+    assert response is not None and response.ok, url
+    wait_for_math(page)
+    return page
+
+
+AXE_RUN = """async (tags) => {
+    const result = await axe.run(document, {runOnly: {type: 'tag', values: tags}, resultTypes: ['violations'],
+                                            rules: {'label-content-name-mismatch': {enabled: true}}});
+    return result.violations.map(v => ({id: v.id, impact: v.impact,
+        nodes: v.nodes.slice(0, 4).map(n => n.target.join(' ') + ': ' + n.failureSummary.split('\\n')[1])}));
+}"""
+
+
+@pytest.mark.parametrize("mode", ["light", "dark"])
+def test_axe_finds_no_wcag_violation_on_any_page(browser_context, site_url, built_book, axe_source, mode):
+    context, record = browser_context(viewport=DESKTOP, color_scheme=mode)
+    context.add_init_script(f"try {{ localStorage.setItem('mode', '{mode}'); localStorage.setItem('theme', '{mode}'); }}"
+                            " catch (e) {}")
+    failures = {}
+    for name in site_pages(built_book.site):
+        page = open_page(context, f"{site_url}/{name}")
+        assert page.evaluate("() => document.documentElement.dataset.theme") == mode, name
+        page.add_script_tag(content=axe_source)
+        violations = page.evaluate(AXE_RUN, AXE_TAGS)
+        if violations:
+            failures[name] = violations
+        page.close()
+    assert failures == {}, failures
+    assert record.problems() == [], record.problems()
+
+
+def test_start_page_has_language_title_and_link(built_book):
+    text = (built_book.site / "index.html").read_text(encoding="utf-8")
+    assert '<html lang="en">' in text and "<title>" in text and f'href="chapters/{STEMS[0]}.html"' in text
+
+
+def test_unrendered_theme_templates_are_not_published(built_book):
+    for name in ("webpack-macros.html", "sbt-webpack-macros.html"):
+        assert not (built_book.site / "_static" / name).exists(), name
+    for page in built_book.site.rglob("*.html"):
+        assert "{{ pathto(" not in page.read_text(encoding="utf-8"), page
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Keyboard
+
+
+def tab_until(page, selector: str, limit: int = 400) -> tuple[int, list[str]]:
+    """Press Tab until the focus is on ``selector``: (presses, descriptions of what took the focus)."""
+    seen = []
+    for presses in range(1, limit + 1):
+        page.keyboard.press("Tab")
+        state = page.evaluate("""(selector) => {
+            const e = document.activeElement;
+            return {hit: !!(e && e.matches(selector)), math: !!(e && e.closest('mjx-container, .math')),
+                    what: e ? e.tagName.toLowerCase() + (e.className && typeof e.className === 'string'
+                                                           ? '.' + e.className.split(' ')[0] : '') : 'none'};
+        }""", selector)
+        seen.append(("MATH " if state["math"] else "") + state["what"])
+        if state["hit"]:
+            return presses, seen
+    pytest.fail(f"{selector} not reached in {limit} Tabs: {seen[:40]}")
+
+
+def test_formulas_are_not_tab_stops(browser_context, site_url):
+    """Gimbal lock: the first answer box is reached without stopping on any formula (it took 191 Tabs, 122 of
+    them on formulas, when every formula was a Tab stop)."""
+    context, record = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/gimbal_lock.html")
+    assert page.evaluate("() => document.querySelectorAll('mjx-container').length") > 50
+    presses, seen = tab_until(page, "input.rotlib-answer")
+    on_math = [s for s in seen if s.startswith("MATH")]
+    assert on_math == [], f"formulas took the focus: {on_math[:5]}"
+    assert presses < 191 - 122, f"{presses} Tabs to the first answer box: {seen}"
+    assert record.problems() == [], record.problems()
+
+
+def test_skip_link_is_first_and_moves_to_the_content(browser_context, site_url):
+    context, _ = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/{STEMS[1]}.html")
+    page.keyboard.press("Tab")
+    first = page.evaluate("() => ({text: document.activeElement.textContent.trim(),"
+                          " href: document.activeElement.getAttribute('href'),"
+                          " visible: document.activeElement.getBoundingClientRect().height > 0})")
+    assert first["text"] == "Skip to main content" and first["visible"], first
+    target = first["href"].lstrip("#")
+    page.keyboard.press("Enter")
+    page.keyboard.press("Tab")
+    inside = page.evaluate("(id) => !!document.activeElement.closest('#' + id)", target)
+    assert inside, "after the skip link, Tab does not continue inside the main content"
+
+
+@pytest.mark.parametrize("selector", [".theme-switch-button", "button.search-button-field", ".bd-header-article .primary-toggle"])
+def test_theme_buttons_keep_the_focus(browser_context, site_url, selector):
+    context, record = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/{STEMS[1]}.html")
+    button = page.locator(selector).locator("visible=true").first
+    button.focus()
+    page.keyboard.press("Enter")
+    page.wait_for_timeout(300)
+    if page.evaluate("() => !!document.querySelector('dialog[open]')"):  # the search dialog: focus is in it
+        assert page.evaluate("() => !!document.activeElement.closest('dialog[open]')")
+        page.keyboard.press("Escape")
+        page.wait_for_timeout(300)
+    focused = page.evaluate("(el) => document.activeElement === el", button.element_handle())
+    assert focused, f"{selector}: focus went to {page.evaluate('() => document.activeElement.tagName')}"
+    assert record.problems() == [], record.problems()
+
+
+def code_switch_page() -> str:
+    for stem in STEMS:
+        if "hide-input" in (ROOT / "chapters" / f"{stem}.md").read_text(encoding="utf-8"):
+            return stem
+    pytest.skip("no chapter tags a cell hide-input")
+
+
+def test_code_switch_shows_and_hides_all_code_and_remembers(browser_context, site_url):
+    stem = code_switch_page()
+    context, record = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/{stem}.html")
+    switch = page.locator("button.rotlib-code-switch")
+    assert switch.count() == 1
+    assert switch.get_attribute("type") == "button" and switch.get_attribute("aria-pressed") == "false"
+    name = switch.evaluate("b => b.textContent.trim()")
+    assert name == "Show all code" and switch.get_attribute("aria-label") is None  # name = visible text
+
+    def states():
+        return page.evaluate("() => [...document.querySelectorAll('.tag_hide-input > details')].map(d => d.open)")
+
+    assert states() and not any(states()), "collapsed cells start closed"
+    switch.focus()
+    page.keyboard.press("Enter")
+    assert all(states()) and switch.get_attribute("aria-pressed") == "true"
+    assert page.evaluate("(el) => document.activeElement === el", switch.element_handle()), "focus kept"
+    # remembered on the next page load, and on another page with collapsed code
+    page.reload(wait_until="load")
+    assert all(states()) and page.locator("button.rotlib-code-switch").get_attribute("aria-pressed") == "true"
+    page.locator("button.rotlib-code-switch").click()
+    assert not any(states())
+    page.reload(wait_until="load")
+    assert not any(states()) and page.locator("button.rotlib-code-switch").get_attribute("aria-pressed") == "false"
+    assert record.problems() == [], record.problems()
+
+
+def test_show_code_toggles_are_named_by_their_text(browser_context, site_url):
+    stem = code_switch_page()
+    context, _ = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/{stem}.html")
+    summaries = page.evaluate("() => [...document.querySelectorAll('.tag_hide-input > details > summary')]"
+                              ".map(s => ({label: s.getAttribute('aria-label'), text: s.innerText.trim()}))")
+    assert summaries
+    for summary in summaries:
+        assert summary["label"] is None and summary["text"] == "Show code cell source", summary
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Screen readers
+
+
+def test_every_formula_has_a_text_form_before_and_after_typesetting(browser_context, site_url):
+    context, _ = browser_context(viewport=DESKTOP)
+    page = context.new_page()
+    page.goto(f"{site_url}/chapters/rotation_matrices.html", wait_until="domcontentloaded")
+    # Before MathJax reaches a formula its TeX source is the text; after, the MathML copy for assistive
+    # technology carries it. Sampled at once (math far below the first screen is not typeset yet):
+    empty_early = page.evaluate("""() => [...document.querySelectorAll('.math')].filter(e => {
+        const mml = e.querySelector('mjx-assistive-mml');
+        const text = mml ? mml.textContent : (e.querySelector('mjx-container') ? '' : e.textContent);
+        return !text.trim();
+    }).length""")
+    assert empty_early == 0
+    wait_for_math(page)
+    empty = page.evaluate("""() => [...document.querySelectorAll('mjx-container')]
+        .filter(c => !(c.querySelector('mjx-assistive-mml math') || {textContent: ''}).textContent.trim()).length""")
+    assert empty == 0
+    assert page.evaluate("() => document.querySelectorAll('mjx-container').length") > 100
+
+
+def test_figures_have_real_alt_texts(browser_context, site_url):
+    context, _ = browser_context(viewport=DESKTOP)
+    weak = []
+    for stem in STEMS:
+        page = context.new_page()
+        page.goto(f"{site_url}/chapters/{stem}.html", wait_until="domcontentloaded")
+        for image in page.evaluate("() => [...document.querySelectorAll('article img')].map(i => ({src: i.src, alt: i.alt}))"):
+            alt = image["alt"].strip()
+            if len(alt.split()) < 4 or alt.lower() in ("png", "image", "figure", "<figure>") or alt.endswith(".png"):
+                weak.append((stem, alt))
+        page.close()
+    assert weak == [], weak
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Nothing clipped, nothing wider than the page
+
+CLIPPING_JS = """() => {
+    const width = document.documentElement.clientWidth;
+    const problems = [];
+    const selector = 'mjx-container[display="true"], div.math, div.highlight, div.highlight pre, div.cell_output, div.output';
+    for (const e of document.querySelectorAll(selector)) {
+        if (!e.getClientRects().length || e.closest('.rotlib-hidden, details:not([open]), .d-none')) continue;
+        const box = e.getBoundingClientRect();
+        const style = getComputedStyle(e);
+        const what = e.tagName.toLowerCase() + '.' + (e.className || '').toString().split(' ')[0];
+        if (box.right > width + 1 || box.left < -1) problems.push(what + ' sticks out of the page: ' + box.left + '..' + box.right);
+        if (e.scrollWidth > e.clientWidth + 1 && !['auto', 'scroll'].includes(style.overflowX)) {
+            problems.push(what + ' is clipped: ' + e.scrollWidth + ' px of content in ' + e.clientWidth + ' px, overflow ' + style.overflowX);
+        }
+        if (e.matches('mjx-container') && e.scrollWidth > e.clientWidth + 1) {
+            if (!style.backgroundImage.includes('gradient')) problems.push(what + ' scrolls without a visible cue');
+            if (e.tabIndex < 0) problems.push(what + ' scrolls but cannot be scrolled by keyboard');
+        }
+    }
+    if (document.documentElement.scrollWidth > width + 1) problems.push('page is ' + document.documentElement.scrollWidth + ' px wide');
+    return problems;
+}"""
+
+
+@pytest.mark.parametrize("viewport", [PHONE, DESKTOP], ids=["375px", "1280px"])
+def test_no_equation_or_code_block_is_clipped(browser_context, site_url, built_book, viewport):
+    options = {"viewport": viewport}
+    if viewport is PHONE:
+        options.update(device_scale_factor=2, is_mobile=True, has_touch=True)
+    context, record = browser_context(**options)
+    failures = {}
+    for name in site_pages(built_book.site):
+        page = open_page(context, f"{site_url}/{name}")
+        page.wait_for_timeout(100)
+        problems = page.evaluate(CLIPPING_JS)
+        if problems:
+            failures[name] = problems[:6]
+        page.close()
+    assert failures == {}, failures
+    assert record.problems() == [], record.problems()
+
+
+def test_a_wide_equation_gets_a_scroll_cue_and_a_keyboard_stop(browser_context, site_url):
+    """The check above must not pass vacuously: at 375 px some real equation is wider than its box."""
+    context, _ = browser_context(viewport=PHONE, is_mobile=True)
+    wide = 0
+    for stem in STEMS:
+        page = open_page(context, f"{site_url}/chapters/{stem}.html")
+        wide += page.evaluate("""() => [...document.querySelectorAll('mjx-container[display="true"]')]
+            .filter(e => e.getClientRects().length && e.scrollWidth > e.clientWidth + 1).length""")
+        page.close()
+        if wide:
+            break
+    assert wide > 0, "no display equation is wider than a phone's column: the clipping test checks nothing"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Exercises and search
+
+
+def exercise_page(context, site_url: str):
+    page = open_page(context, f"{site_url}/chapters/gimbal_lock.html")
+    return page
+
+
+def test_answer_data_loads_at_the_first_check_only(browser_context, site_url):
+    context, record = browser_context(viewport=DESKTOP)
+    requests = []
+    context.on("request", lambda r: requests.append(r.url))
+    page = exercise_page(context, site_url)
+    html = page.content()
+    assert '"reference"' not in html, "the page itself carries reference answers"
+    assert not [u for u in requests if "rotlib-answers" in u]
+    box = page.locator("#exercise-gl-detect")
+    box.locator(".rotlib-answer").fill("1")
+    box.locator(".rotlib-check").click()
+    page.wait_for_function("() => document.querySelector('#exercise-gl-detect .rotlib-feedback').textContent")
+    assert len([u for u in requests if "rotlib-answers" in u]) == 1
+    assert record.problems() == [], record.problems()
+
+
+def test_verdict_is_cleared_when_the_answer_changes(browser_context, site_url):
+    context, _ = browser_context(viewport=DESKTOP)
+    page = exercise_page(context, site_url)
+    box = page.locator("#exercise-gl-detect")
+    feedback = box.locator(".rotlib-feedback")
+    box.locator(".rotlib-answer").fill("0.3")
+    box.locator(".rotlib-check").click()
+    page.wait_for_function("(el) => el.textContent.length > 0", arg=feedback.element_handle())
+    assert "rotlib-incorrect" in feedback.get_attribute("class")
+    box.locator(".rotlib-answer").press("End")
+    box.locator(".rotlib-answer").type("1")
+    assert feedback.text_content() == "" and "rotlib-incorrect" not in feedback.get_attribute("class")
+
+
+@pytest.mark.parametrize("typed,note", [("yes", ""), ("TRUE", "'true' was read as yes"), ("1", "1 was read as yes"),
+                                        ("no", ""), ("false", "'false' was read as no"), ("0", "0 was read as no")])
+def test_yes_no_question_takes_words_and_numbers(browser_context, site_url, typed, note):
+    from rotlib import exercises as bank
+
+    context, _ = browser_context(viewport=DESKTOP)
+    page = exercise_page(context, site_url)
+    reference = bank.solution("gl-locked", 0)
+    box = page.locator("#exercise-gl-locked")
+    box.locator(".rotlib-answer").fill(typed)
+    box.locator(".rotlib-check").click()
+    feedback = box.locator(".rotlib-feedback")
+    page.wait_for_function("(el) => el.textContent.length > 0", arg=feedback.element_handle())
+    says_yes = typed.lower() in ("yes", "true", "1")
+    assert ("rotlib-correct" in feedback.get_attribute("class")) == (says_yes == (reference == 1))
+    assert note in feedback.text_content()
+    assert bank.check("gl-locked", typed, seed=0).correct == (says_yes == (reference == 1))
+
+
+def test_new_variant_is_announced(browser_context, site_url):
+    context, _ = browser_context(viewport=DESKTOP)
+    page = exercise_page(context, site_url)
+    box = page.locator("#exercise-gl-detect")
+    status = box.locator(".rotlib-variant-status")
+    assert status.get_attribute("aria-live") == "polite" and status.text_content() == ""
+    box.locator(".rotlib-new-variant").click()
+    text = status.text_content()
+    assert text.startswith("New variant (2 of ") and "gimbal reports the orientation" in text, text
+    assert "\\(" not in text and "mjx" not in text
+
+
+BRACKET_AT_LINE_END_JS = """() => {
+    const found = [];
+    for (const root of document.querySelectorAll('.rotlib-variant:not(.rotlib-hidden), .rotlib-exercise-title, .rotlib-format')) {
+        const walker = document.createTreeWalker(root, NodeFilter.SHOW_TEXT);
+        const chars = [];
+        for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+            if (node.parentElement.closest('mjx-container, script, .rotlib-interactive, details')) continue;
+            for (let i = 0; i < node.length; i++) chars.push([node, i]);
+        }
+        const rect = ([node, i]) => { const r = document.createRange(); r.setStart(node, i); r.setEnd(node, i + 1);
+                                      return r.getClientRects()[0]; };
+        for (let k = 0; k < chars.length; k++) {
+            const [node, i] = chars[k];
+            if (!'([{'.includes(node.data[i])) continue;
+            let j = k + 1;
+            while (j < chars.length && /\\s/.test(chars[j][0].data[chars[j][1]])) j++;
+            if (j >= chars.length) continue;
+            const a = rect(chars[k]), b = rect(chars[j]);
+            if (a && b && b.top > a.bottom - 2) found.push(node.data.slice(Math.max(0, i - 20), i + 20));
+        }
+    }
+    return found;
+}"""
+
+
+def test_no_opening_bracket_alone_at_a_line_end_on_a_phone(browser_context, site_url):
+    context, _ = browser_context(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True)
+    failures = {}
+    for stem in STEMS:
+        page = open_page(context, f"{site_url}/chapters/{stem}.html")
+        found = page.evaluate(BRACKET_AT_LINE_END_JS)
+        if found:
+            failures[stem] = found[:5]
+        page.close()
+    assert failures == {}, failures
+
+
+def test_search_index_only_on_the_search_page_and_snippets_without_tex(browser_context, site_url):
+    context, record = browser_context(viewport=DESKTOP)
+    requests = []
+    context.on("request", lambda r: requests.append(r.url))
+    page = open_page(context, f"{site_url}/chapters/{STEMS[2]}.html")
+    assert not [u for u in requests if "searchindex" in u or "searchtools" in u]
+    boxes = page.evaluate("() => [...document.querySelectorAll('.search-button-field, form.bd-search input')]"
+                          ".filter(e => e.getClientRects().length && getComputedStyle(e).visibility !== 'hidden').length")
+    assert boxes == 1, f"{boxes} search boxes on a desktop page"
+    page.close()
+    search = context.new_page()
+    search.goto(f"{site_url}/search.html?q=rotation", wait_until="load")
+    search.wait_for_function("() => document.querySelectorAll('#search-results p.context').length > 0", timeout=20000)
+    snippets = search.evaluate("() => [...document.querySelectorAll('#search-results p.context')].map(p => p.textContent)")
+    assert [s for s in snippets if "\\(" in s or "\\[" in s or "\\begin" in s or "\\mathbf" in s] == []
+    assert [u for u in requests if "searchindex" in u]
+    assert record.problems() == [], record.problems()
