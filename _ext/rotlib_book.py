@@ -438,6 +438,19 @@ def complete_redirect_page(page: Path, title: str) -> None:
                     f'<p><a href="{url}">{name}</a></p>\n</body>\n</html>\n', encoding="utf-8")
 
 
+def compress_figures(site: Path) -> None:
+    """The chapters' PNG figures as 256-colour palette PNGs (about a quarter of the bytes; matplotlib's flat
+    colours and anti-aliasing survive). Done once per file: a palette image is left as it is."""
+    from PIL import Image
+
+    for path in sorted((site / "_images").glob("*.png")):
+        with Image.open(path) as image:
+            if image.mode == "P":
+                continue
+            palette = image.convert("RGBA").quantize(256, method=Image.Quantize.FASTOCTREE)
+        palette.save(path, "PNG", optimize=True)
+
+
 def lighten_site(app, exception):
     if exception is not None or app.builder.format != "html":
         return
@@ -446,6 +459,8 @@ def lighten_site(app, exception):
         (site / name).unlink(missing_ok=True)
     subset_icon_font(site)
     complete_redirect_page(site / "index.html", app.config.html_title or app.config.project)
+    if app.builder.name == "html":  # the printable build (singlehtml) keeps its figures as drawn
+        compress_figures(site)
     for page in site.rglob("*.html"):
         if "_static" in page.relative_to(site).parts:
             continue
