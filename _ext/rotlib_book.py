@@ -394,8 +394,45 @@ def inline_icon(match: re.Match) -> str:
             f'viewBox="0 0 {width} {height}"><path fill="currentColor" d="{path}"/></svg>')
 
 
-def lighten_page(text: str, search_page: bool) -> str:
+MATHJAX_STARTUP = re.compile(r'<script defer="defer" src="([^"]*_static/mathjax/)startup\.js[^"]*"></script>')
+# Fonts nearly every formula needs: fetched with the scripts instead of after the first typesetting pass.
+MATHJAX_FONTS = ["MathJax_Zero", "MathJax_Main-Regular", "MathJax_Math-Italic"]
+
+
+def mathjax_component_path(component: str) -> str:
+    """Loader name ("[tex]/ams", "output/chtml") -> file under _static/mathjax."""
+    return component.replace("[tex]/", "input/tex/extensions/") + ".js"
+
+
+def preload_mathjax(text: str, components: list[str]) -> str:
+    """Let the browser fetch MathJax's components and main fonts at once, not one dependency after another."""
+    match = MATHJAX_STARTUP.search(text)
+    if match is None or 'rel="preload" as="script" href="' + match.group(1) in text:
+        return text
+    root = match.group(1)
+    files = ["core.js", *(mathjax_component_path(c) for c in components), "output/chtml/fonts/tex.js"]
+    links = "".join(f'\n<link rel="preload" as="script" href="{root}{name}" />' for name in dict.fromkeys(files))
+    links += "".join(f'\n<link rel="preload" as="font" type="font/woff" crossorigin="anonymous" '
+                     f'href="{root}output/chtml/fonts/woff-v2/{font}.woff" />' for font in MATHJAX_FONTS)
+    return text[:match.end()] + links + text[match.end():]
+
+
+# Font Awesome's 1400 ".fa-name:before{content:...}" rules in the theme's CSS: the icons are inline SVG now.
+FONTAWESOME_ICON_RULE = re.compile(r'(?:\.fa-[a-z0-9-]+:before,?)+\{content:"[^"]*"\}')
+
+
+def drop_icon_font_rules(site: Path) -> None:
+    css = site / "_static" / "styles" / "pydata-sphinx-theme.css"
+    if css.is_file():
+        text = css.read_text(encoding="utf-8")
+        lighter = FONTAWESOME_ICON_RULE.sub("", text)
+        if lighter != text:
+            css.write_text(lighter, encoding="utf-8")
+
+
+def lighten_page(text: str, search_page: bool, mathjax_components: list[str] = ()) -> str:
     text = FONTAWESOME_SCRIPT.sub("", text)
+    text = preload_mathjax(text, list(mathjax_components))
     if not search_page:
         text = SEARCH_SCRIPTS.sub("", text)
     text = ICON.sub(inline_icon, text)
@@ -455,6 +492,8 @@ def lighten_site(app, exception):
     if exception is not None or app.builder.format != "html":
         return
     site = Path(app.outdir)
+    components = list(((app.config.mathjax3_config or {}).get("loader") or {}).get("load", []))
+    drop_icon_font_rules(site)
     for name in THEME_TEMPLATES:
         (site / name).unlink(missing_ok=True)
     subset_icon_font(site)
@@ -465,7 +504,7 @@ def lighten_site(app, exception):
         if "_static" in page.relative_to(site).parts:
             continue
         text = page.read_text(encoding="utf-8")
-        lighter = lighten_page(text, search_page=page == site / "search.html")
+        lighter = lighten_page(text, search_page=page == site / "search.html", mathjax_components=components)
         if lighter != text:
             page.write_text(lighter, encoding="utf-8")
 

@@ -49,13 +49,22 @@ def test_no_page_names_an_outside_resource(built_book):
 
 
 def test_mathjax_is_self_hosted(built_book):
-    mathjax = built_book.site / "_static" / "mathjax" / "tex-chtml-full.js"
-    assert mathjax.is_file() and mathjax.stat().st_size > 100_000
-    assert any(built_book.site.joinpath("_static/mathjax/output/chtml/fonts").rglob("*.woff"))
+    """The components _config.yml loads are in the site (not the 1.3 MB -full bundle) and every page with
+    math loads them from there."""
+    import yaml
+
+    mathjax = built_book.site / "_static" / "mathjax"
+    config = yaml.safe_load((ROOT / "_config.yml").read_text())["sphinx"]["config"]
+    assert (mathjax / config["mathjax_path"].removeprefix("mathjax/")).is_file()
+    for component in config["mathjax3_config"]["loader"]["load"]:
+        path = component.replace("[tex]/", "input/tex/extensions/") + ".js"
+        assert (mathjax / path).is_file(), f"{component}: not in the site"
+    assert (mathjax / "core.js").stat().st_size > 100_000 and not (mathjax / "tex-chtml-full.js").exists()
+    assert any(mathjax.joinpath("output/chtml/fonts").rglob("*.woff"))
     for stem in chapter_stems():
         text = page(built_book, stem)
         if 'class="math' in text:
-            assert 'src="../_static/mathjax/tex-chtml-full.js' in text, f"{stem}: math but no local MathJax"
+            assert 'src="../_static/mathjax/startup.js' in text, f"{stem}: math but no local MathJax"
     assert not built_book.site.joinpath("_static/rotlib-book.css").read_text().count("mathjax/")  # sanity
 
 

@@ -289,6 +289,7 @@ def test_hostile_input_gets_feedback_as_text(browser_context, site_url, hostile)
     if result is None:  # empty input: the form still answers
         box = page.locator(f"#exercise-{exercise_id}")
         box.locator(".rotlib-check").click()
+        page.wait_for_function("(el) => el.textContent.length > 0", arg=box.locator(".rotlib-feedback").element_handle())
         result = {"text": box.locator(".rotlib-feedback").text_content(), "classes": ""}
     assert result["text"].strip(), f"no feedback for {hostile!r}"
     assert not accepted(result)
