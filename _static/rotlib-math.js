@@ -35,14 +35,28 @@
   }
 
   /* A display formula wider than its column scrolls inside its box (rotlib-book.css); it becomes a Tab stop
-   * so that a keyboard can scroll it too. Formulas that fit are never Tab stops. */
+   * so that a keyboard can scroll it too, and `data-more` (left, right, both) says on which side it
+   * continues (the CSS fades that edge). Formulas that fit are never Tab stops. */
+  function markEdges(box) {
+    var left = box.scrollLeft > 1;
+    var right = box.scrollLeft + box.clientWidth < box.scrollWidth - 1;
+    var more = left && right ? "both" : left ? "left" : right ? "right" : null;
+    if (more) { box.setAttribute("data-more", more); } else { box.removeAttribute("data-more"); }
+  }
+
   function markScrollable() {
     document.querySelectorAll('mjx-container[display="true"]').forEach(function (box) {
       var scrolls = box.scrollWidth > box.clientWidth + 1;
       if (scrolls && !box.hasAttribute("tabindex")) { box.setAttribute("tabindex", "0"); }
       if (!scrolls && box.getAttribute("tabindex") === "0") { box.removeAttribute("tabindex"); }
+      markEdges(box);
     });
   }
+
+  document.addEventListener("scroll", function (event) {
+    var box = event.target;
+    if (box && box.matches && box.matches('mjx-container[display="true"]')) { markEdges(box); }
+  }, true);
 
   var resizeTimer = null;
   window.addEventListener("resize", function () {

@@ -256,7 +256,8 @@ CLIPPING_JS = """() => {
             problems.push(what + ' is clipped: ' + e.scrollWidth + ' px of content in ' + e.clientWidth + ' px, overflow ' + style.overflowX);
         }
         if (e.matches('mjx-container') && e.scrollWidth > e.clientWidth + 1) {
-            if (!style.backgroundImage.includes('gradient')) problems.push(what + ' scrolls without a visible cue');
+            const mask = style.maskImage || style.webkitMaskImage || '';
+            if (!e.dataset.more || !mask.includes('gradient')) problems.push(what + ' scrolls without a visible cue');
             if (e.tabIndex < 0) problems.push(what + ' scrolls but cannot be scrolled by keyboard');
         }
     }
@@ -284,17 +285,25 @@ def test_no_equation_or_code_block_is_clipped(browser_context, site_url, built_b
 
 
 def test_a_wide_equation_gets_a_scroll_cue_and_a_keyboard_stop(browser_context, site_url):
-    """The check above must not pass vacuously: at 375 px some real equation is wider than its box."""
+    """The clipping test must not pass vacuously: at 375 px some real equation is wider than its box; it is a
+    Tab stop, its right edge fades (more to the right), and scrolled to the end the cue moves to the left."""
     context, _ = browser_context(viewport=PHONE, is_mobile=True)
-    wide = 0
     for stem in STEMS:
         page = open_page(context, f"{site_url}/chapters/{stem}.html")
-        wide += page.evaluate("""() => [...document.querySelectorAll('mjx-container[display="true"]')]
-            .filter(e => e.getClientRects().length && e.scrollWidth > e.clientWidth + 1).length""")
+        state = page.evaluate("""async () => {
+            const box = [...document.querySelectorAll('mjx-container[display="true"]')]
+                .find(e => e.getClientRects().length && e.scrollWidth > e.clientWidth + 1);
+            if (!box) return null;
+            const before = {more: box.dataset.more, tab: box.tabIndex};
+            box.scrollLeft = box.scrollWidth;
+            await new Promise(r => setTimeout(r, 100));
+            return {...before, after: box.dataset.more};
+        }""")
         page.close()
-        if wide:
-            break
-    assert wide > 0, "no display equation is wider than a phone's column: the clipping test checks nothing"
+        if state:
+            assert state == {"more": "right", "tab": 0, "after": "left"}, (stem, state)
+            return
+    pytest.fail("no display equation is wider than a phone's column: the clipping test checks nothing")
 
 
 # ---------------------------------------------------------------------------------------------------------
