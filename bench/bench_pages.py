@@ -188,6 +188,41 @@ def run(site: Path, runs: int) -> list[dict]:
     return rows
 
 
+def compare(site: Path, other: Path, runs: int, stems: list[str]) -> str:
+    """Both sites measured in turns, page by page, so that the machine's load hits both alike."""
+    from playwright.sync_api import sync_playwright
+
+    servers = [serve_gzip(site), serve_gzip(other)]
+    rows = []
+    try:
+        with sync_playwright() as playwright:
+            browser = launch(playwright)
+            measure(browser, f"{servers[0][1]}/chapters/{stems[0]}.html", servers[0][1])  # warm up
+            for stem in stems:
+                samples: dict[int, list] = {0: [], 1: []}
+                for _ in range(runs):
+                    for i, (_, base) in enumerate(servers):
+                        url = f"{base}/chapters/{stem}.html"
+                        samples[i].append((measure(browser, url, base), measure_throttled(browser, url, base)))
+                rows.append((stem, *[(statistics.median(m["first_s"] for m, _ in samples[i]),
+                                      statistics.median(m["all_s"] for m, _ in samples[i]),
+                                      statistics.median(d for _, d in samples[i]), samples[i][0][0]["bytes"])
+                                     for i in (0, 1)]))
+            browser.close()
+    finally:
+        for server, _ in servers:
+            server.shutdown()
+    lines = [f"This site against `{other}`, measured in turns ({runs} runs each, medians), so that the load of "
+             "the machine weighs on both alike. Same measures as the table above.", "",
+             "| page | KiB this / other | first screen s this / other | all math s this / other "
+             "| DCL 10 Mbit s this / other |", "|---|---:|---:|---:|---:|"]
+    for stem, this, that in rows:
+        lines.append(f"| {stem} | {this[3] / 1024:.0f} / {that[3] / 1024:.0f} | {this[0]:.2f} / {that[0]:.2f} "
+                     f"| {this[1]:.2f} / {that[1]:.2f} | {this[2]:.2f} / {that[2]:.2f} |")
+    lines += ["", site_report.machine_line()]
+    return "\n".join(lines)
+
+
 def verdict(value: float, target: float) -> str:
     return "meets" if value <= target else "MISSES"
 
@@ -235,10 +270,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--write", type=Path, default=ROOT / "docs" / "site_benchmarks.md")
     parser.add_argument("--heading", default="Page weight and time to typeset")
+    parser.add_argument("--compare-with", type=Path, default=None,
+                        help="another built site (e.g. of main) to measure in turns with this one, instead")
+    parser.add_argument("--pages", nargs="*", default=None, help="chapter stems for --compare-with")
     args = parser.parse_args(argv)
     site = args.site or ROOT / "_build" / "html"
     if not (site / "index.html").is_file():
         subprocess.run([sys.executable, str(ROOT / "tools" / "build_book.py")], check=True, cwd=ROOT)
+    if args.compare_with:
+        text = compare(site, args.compare_with, args.runs, args.pages or chapter_stems())
+        print(text)
+        if args.write:
+            site_report.update_section(args.write, "Same-moment comparison with the site before", text)
+        return 0
     rows = run(site, args.runs)
     text = table(rows, args.runs)
     print(text)
