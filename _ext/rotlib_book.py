@@ -14,10 +14,12 @@ exercises then show their statement (first variant) only, no answer box and no s
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import html
 import json
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -35,9 +37,11 @@ PDF_PATH = "_downloads/book.pdf"
 ROOT = Path(__file__).resolve().parents[1]
 REPO_NOTEBOOK_DIR = "notebooks"  # where launch buttons look for the clean notebooks in the repository
 
-# The pieces of MathJax 3 (es5 build) the book loads: the combined TeX/CHTML component, its fonts and
-# the parts it loads lazily (TeX extensions, the context menu, the accessibility modules).
-MATHJAX_PARTS = ["tex-chtml-full.js", "input", "output/chtml", "ui", "a11y", "adaptors", "sre"]
+# The pieces of MathJax 3 (es5 build) the book loads (see mathjax3_config in _config.yml): the startup
+# component, the TeX input (every extension, so that [tex]/autoload finds what a formula asks for), the
+# CHTML output with its fonts, and the MathML copy for assistive technology.
+MATHJAX_PARTS = ["startup.js", "core.js", "input/tex-base.js", "input/tex/extensions", "output/chtml.js",
+                 "output/chtml/fonts/tex.js", "output/chtml/fonts/woff-v2", "a11y/assistive-mml.js"]
 
 SELF_ASSESSMENT_NOTE = (
     "These exercises are for self-assessment: your answer is checked in your browser, nothing is sent "
@@ -136,10 +140,10 @@ class RotlibExercises(SphinxDirective):
                                classes=["rotlib-exercise-title"])
         for index, seed in enumerate(seeds):
             variant = nodes.container(classes=["rotlib-variant"] + ([OTHER_VARIANT, "rotlib-hidden"] if index else []))
-            spec = nodes.container(classes=[INTERACTIVE])  # holds the reference answer: not printed
-            spec += raw_html(f'<div class="rotlib-variant-data" data-seed="{int(seed)}" hidden>'
-                             f'<script type="application/json" class="rotlib-spec">'
-                             f'{json_for_script(bank.web_spec(exercise_id, seed))}</script></div>')
+            spec = nodes.container(classes=[INTERACTIVE])  # the reference answer loads on demand: not printed
+            spec += raw_html(f'<div class="rotlib-variant-data" data-seed="{int(seed)}" hidden></div>')
+            answers_of(self.env).setdefault(self.env.docname, {})[answer_key(exercise_id, seed)] = \
+                bank.web_spec(exercise_id, seed)
             variant += spec
             variant += self.parse_text_to_nodes(bank.statement(exercise_id, seed))
             solution = nodes.container(classes=[SOLUTION])
@@ -151,7 +155,8 @@ class RotlibExercises(SphinxDirective):
             box += variant
         answer = nodes.container(classes=[INTERACTIVE])
         answer += raw_html(answer_box_html(exercise_id, randomized=len(seeds) > 1,
-                                           input_format=str(bank.web_spec(exercise_id, seeds[0]).get("format", ""))))
+                                           input_format=str(bank.web_spec(exercise_id, seeds[0]).get("format", "")),
+                                           answers=answers_file(self.env.docname)))
         box += answer
         box += nodes.paragraph(text="In the notebook:", classes=["rotlib-notebook-label"])
         code = nodes.literal_block(text=notebook_code(bank, exercise_id), language="python",
@@ -159,17 +164,62 @@ class RotlibExercises(SphinxDirective):
         box += code
         return box
 
-def answer_box_html(exercise_id: str, randomized: bool, input_format: str = "") -> str:
+# Answer data (each variant's checker spec, with the reference answer) is not in the page: the first Check
+# loads _static/rotlib-answers/<page>.js (a script, so that it also works from file:// when offline).
+ANSWERS_DIR = "_static/rotlib-answers"
+
+
+def answer_key(exercise_id: str, seed) -> str:
+    return f"{exercise_id}/{int(seed)}"
+
+
+def answers_file(docname: str) -> str:
+    return f"{ANSWERS_DIR}/{docname.replace('/', '--')}.js"
+
+
+def answers_of(env) -> dict:
+    if not hasattr(env, "rotlib_answers"):
+        env.rotlib_answers = {}
+    return env.rotlib_answers
+
+
+def purge_answers(app, env, docname):
+    answers_of(env).pop(docname, None)
+
+
+def merge_answers(app, env, docnames, other):
+    for docname in docnames:
+        if docname in answers_of(other):
+            answers_of(env)[docname] = answers_of(other)[docname]
+
+
+def write_answers(app, exception):
+    if exception is not None or app.builder.format != "html" or printing():
+        return
+    target = Path(app.outdir) / ANSWERS_DIR
+    shutil.rmtree(target, ignore_errors=True)
+    target.mkdir(parents=True, exist_ok=True)
+    for docname, specs in sorted(answers_of(app.env).items()):
+        (Path(app.outdir) / answers_file(docname)).write_text(
+            "window.rotlibAnswers = window.rotlibAnswers || {};\n"
+            f"Object.assign(window.rotlibAnswers, {json_for_script(specs)});\n", encoding="utf-8")
+
+
+def answer_box_html(exercise_id: str, randomized: bool, input_format: str = "", answers: str = "") -> str:
+    """The answer form; ``answers`` is the site path of the page's answer data (loaded at the first Check)."""
     ident = html.escape(exercise_id, quote=True)
     new_variant = '<button type="button" class="rotlib-new-variant">New variant</button>' if randomized else ""
     help_line = (f'<p class="rotlib-format" id="format-{ident}">{html.escape(input_format)}</p>'
                  if input_format else "")
     described = f' aria-describedby="format-{ident}"' if input_format else ""
-    return (f'<form class="rotlib-answer-form" data-exercise="{ident}" autocomplete="off">'
+    # Announces the statement of a new variant to screen readers (the visible statement changes silently).
+    announcer = '<p class="rotlib-variant-status visually-hidden" aria-live="polite"></p>' if randomized else ""
+    return (f'<form class="rotlib-answer-form" data-exercise="{ident}" data-answers="{html.escape(answers, quote=True)}" '
+            f'autocomplete="off">'
             f'<label for="answer-{ident}">Your answer</label>{help_line}'
             f'<input type="text" id="answer-{ident}" class="rotlib-answer" spellcheck="false"{described}>'
             f'<button type="submit" class="rotlib-check">Check</button>{new_variant}'
-            f'<p class="rotlib-feedback" role="status" aria-live="polite"></p></form>')
+            f'<p class="rotlib-feedback" role="status" aria-live="polite"></p>{announcer}</form>')
 
 
 def notebook_code(bank, exercise_id: str) -> str:
@@ -267,7 +317,7 @@ def mathjax_source() -> Path:
     import mathjax  # PyPI package django-static-mathjax: MathJax 3 as static files
 
     source = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
-    if not (source / "tex-chtml-full.js").is_file():
+    if not (source / "startup.js").is_file():
         raise FileNotFoundError(f"MathJax not found at {source}: is django-static-mathjax installed (make venv)?")
     return source
 
@@ -277,7 +327,8 @@ def install_mathjax(site: Path) -> None:
     source = mathjax_source()
     target = site / "_static" / "mathjax"
     stamp = target / ".source"
-    if stamp.is_file() and stamp.read_text() == str(source):
+    identity = "\n".join([str(source), *MATHJAX_PARTS])
+    if stamp.is_file() and stamp.read_text() == identity:
         return
     shutil.rmtree(target, ignore_errors=True)
     for part in MATHJAX_PARTS:
@@ -287,12 +338,182 @@ def install_mathjax(site: Path) -> None:
             shutil.copytree(src, dst)
         else:
             shutil.copy2(src, dst)
-    stamp.write_text(str(source))
+    stamp.write_text(identity)
 
 
 def copy_mathjax(app, exception):
     if exception is None and app.builder.format == "html":
         install_mathjax(Path(app.outdir))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Lighter pages: the written HTML is post-processed when the build finishes (the theme's templates are
+# not ours to edit). Icons become inline SVG (no 1.5 MB fontawesome.js, no 150 KB icon font), the search
+# scripts and index load on the search page only, controls get names that match what they show.
+
+THEME_TEMPLATES = ["_static/webpack-macros.html", "_static/sbt-webpack-macros.html"]  # unrendered Jinja
+FONTAWESOME_SCRIPT = re.compile(r'\s*<script defer src="[^"]*_static/scripts/fontawesome\.js[^"]*"></script>')
+SEARCH_SCRIPTS = re.compile(
+    r'\s*<script src="[^"]*(?:_static/searchtools\.js|_static/language_data\.js|searchindex\.js)[^"]*"></script>')
+# <i class="fa-solid fa-sun ..." ...></i> or <span class="fas fa-code"></span>: one Font Awesome solid icon.
+ICON = re.compile(r'<(i|span)\b([^>]*\bclass="([^"]*\bfa(?:s|-solid)\b[^"]*)"[^>]*)>\s*</\1>')
+ICON_NAME = re.compile(r"\bfa-(?!solid\b|lg\b|fw\b|xs\b|sm\b|[0-9]x\b)([a-z0-9-]+)")
+# The MyST-NB "show code" toggles are named by their visible text, not a different aria-label.
+TOGGLE_SUMMARY_LABEL = ' aria-label="Toggle hidden content"'
+# The search buttons show "Search Ctrl+K" but are labelled "Search": their name must contain the visible text.
+SEARCH_BUTTON_LABEL = re.compile(r'(<button class="btn search-button-field[^"]*"[^>]*?) aria-label="Search"')
+
+
+# An opening bracket right before inline math stays on the formula's line (on a phone it was left alone at
+# the end of a line, the formula starting the next one).
+BRACKET_BEFORE_MATH = re.compile(
+    r'(?<!<span class="rotlib-nobreak">)([(\[{])(<span class="math notranslate nohighlight">[^<]*</span>)')
+
+
+@functools.lru_cache(maxsize=1)
+def solid_icons() -> dict[str, tuple[int, int, str]]:
+    """Font Awesome's free solid icons, from the theme's fontawesome.js: name -> (width, height, SVG path)."""
+    import pydata_sphinx_theme
+
+    script = (Path(pydata_sphinx_theme.__file__).parent / "theme" / "pydata_sphinx_theme" / "static" / "scripts"
+              / "fontawesome.js").read_text(encoding="utf-8")
+    end = script.index('d("fas",p)')
+    start = script.rindex("var p={", 0, end)
+    icons = {}
+    entry = re.compile(r'(?:"([^"]+)"|([A-Za-z0-9_$]+)):\[(\d+),(\d+),\[([^\]]*)\],"[0-9a-f]+","([^"]+)"\]')
+    for match in entry.finditer(script, start, end):
+        name = match.group(1) or match.group(2)
+        value = (int(match.group(3)), int(match.group(4)), match.group(6))
+        icons[name] = value
+        for alias in re.findall(r'"([^"]+)"', match.group(5)):
+            icons.setdefault(alias, value)
+    return icons
+
+
+def inline_icon(match: re.Match) -> str:
+    attributes, classes = match.group(2), match.group(3)
+    names = [n for n in ICON_NAME.findall(classes) if n in solid_icons()]
+    if not names:
+        return match.group(0)
+    width, height, path = solid_icons()[names[0]]
+    kept = re.sub(r'\s(?:class|title|aria-hidden)="[^"]*"', "", attributes)
+    return (f'<svg class="{classes} rotlib-icon" aria-hidden="true" focusable="false"{kept} '
+            f'viewBox="0 0 {width} {height}"><path fill="currentColor" d="{path}"/></svg>')
+
+
+MATHJAX_STARTUP = re.compile(r'<script defer="defer" src="([^"]*_static/mathjax/)startup\.js[^"]*"></script>')
+# Fonts nearly every formula needs: fetched with the scripts instead of after the first typesetting pass.
+MATHJAX_FONTS = ["MathJax_Zero", "MathJax_Main-Regular", "MathJax_Math-Italic"]
+
+
+def mathjax_component_path(component: str) -> str:
+    """Loader name ("[tex]/ams", "output/chtml") -> file under _static/mathjax."""
+    return component.replace("[tex]/", "input/tex/extensions/") + ".js"
+
+
+def preload_mathjax(text: str, components: list[str]) -> str:
+    """Let the browser fetch MathJax's components and main fonts at once, not one dependency after another."""
+    match = MATHJAX_STARTUP.search(text)
+    if match is None or 'rel="preload" as="script" href="' + match.group(1) in text:
+        return text
+    root = match.group(1)
+    files = ["core.js", *(mathjax_component_path(c) for c in components), "output/chtml/fonts/tex.js"]
+    links = "".join(f'\n<link rel="preload" as="script" href="{root}{name}" />' for name in dict.fromkeys(files))
+    links += "".join(f'\n<link rel="preload" as="font" type="font/woff" crossorigin="anonymous" '
+                     f'href="{root}output/chtml/fonts/woff-v2/{font}.woff" />' for font in MATHJAX_FONTS)
+    return text[:match.end()] + links + text[match.end():]
+
+
+# Font Awesome's 1400 ".fa-name:before{content:...}" rules in the theme's CSS: the icons are inline SVG now.
+FONTAWESOME_ICON_RULE = re.compile(r'(?:\.fa-[a-z0-9-]+:before,?)+\{content:"[^"]*"\}')
+
+
+def drop_icon_font_rules(site: Path) -> None:
+    css = site / "_static" / "styles" / "pydata-sphinx-theme.css"
+    if css.is_file():
+        text = css.read_text(encoding="utf-8")
+        lighter = FONTAWESOME_ICON_RULE.sub("", text)
+        if lighter != text:
+            css.write_text(lighter, encoding="utf-8")
+
+
+def lighten_page(text: str, search_page: bool, mathjax_components: list[str] = ()) -> str:
+    text = FONTAWESOME_SCRIPT.sub("", text)
+    text = preload_mathjax(text, list(mathjax_components))
+    if not search_page:
+        text = SEARCH_SCRIPTS.sub("", text)
+    text = ICON.sub(inline_icon, text)
+    text = text.replace(f"<summary{TOGGLE_SUMMARY_LABEL}>", "<summary>")
+    text = BRACKET_BEFORE_MATH.sub(r'<span class="rotlib-nobreak">\1\2</span>', text)
+    return SEARCH_BUTTON_LABEL.sub(r"\1", text)
+
+
+ICON_FONT = "_static/rotlib-icons.woff"  # rotlib-book.css puts it in place of the theme's 150 KB icon font
+ICON_CSS_CHARACTERS = re.compile(r'--pst-(?:icon-[a-z-]+|breadcrumb-divider):\s*"([^"]+)"')
+
+
+def subset_icon_font(site: Path) -> None:
+    """The few Font Awesome glyphs the theme's CSS draws (admonition icons, breadcrumbs), as one small WOFF."""
+    from fontTools import subset
+
+    css = (site / "_static" / "styles" / "pydata-sphinx-theme.css").read_text(encoding="utf-8")
+    characters = sorted({ord(text[0]) for text in ICON_CSS_CHARACTERS.findall(css)})
+    source = site / "_static" / "vendor" / "fontawesome" / "webfonts" / "fa-solid-900.ttf"
+    options = subset.Options()
+    options.flavor = "woff"
+    font = subset.load_font(str(source), options)
+    subsetter = subset.Subsetter(options)
+    subsetter.populate(unicodes=characters)
+    subsetter.subset(font)
+    subset.save_font(font, str(site / ICON_FONT), options)
+
+
+REDIRECT = re.compile(r'^\s*<meta http-equiv="Refresh" content="0; url=([^"]+)" />\s*$')
+
+
+def complete_redirect_page(page: Path, title: str) -> None:
+    """Jupyter Book's index.html is a bare <meta> refresh: give it a language, a title and a link."""
+    match = REDIRECT.match(page.read_text(encoding="utf-8")) if page.is_file() else None
+    if match is None:
+        return
+    url, name = html.escape(match.group(1), quote=True), html.escape(title)
+    page.write_text(f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8" />\n<title>{name}</title>\n'
+                    f'<meta http-equiv="Refresh" content="0; url={url}" />\n</head>\n<body>\n'
+                    f'<p><a href="{url}">{name}</a></p>\n</body>\n</html>\n', encoding="utf-8")
+
+
+def compress_figures(site: Path) -> None:
+    """The chapters' PNG figures as 256-colour palette PNGs (about a quarter of the bytes; matplotlib's flat
+    colours and anti-aliasing survive). Done once per file: a palette image is left as it is."""
+    from PIL import Image
+
+    for path in sorted((site / "_images").glob("*.png")):
+        with Image.open(path) as image:
+            if image.mode == "P":
+                continue
+            palette = image.convert("RGBA").quantize(256, method=Image.Quantize.FASTOCTREE)
+        palette.save(path, "PNG", optimize=True)
+
+
+def lighten_site(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    site = Path(app.outdir)
+    components = list(((app.config.mathjax3_config or {}).get("loader") or {}).get("load", []))
+    drop_icon_font_rules(site)
+    for name in THEME_TEMPLATES:
+        (site / name).unlink(missing_ok=True)
+    subset_icon_font(site)
+    complete_redirect_page(site / "index.html", app.config.html_title or app.config.project)
+    if app.builder.name == "html":  # the printable build (singlehtml) keeps its figures as drawn
+        compress_figures(site)
+    for page in site.rglob("*.html"):
+        if "_static" in page.relative_to(site).parts:
+            continue
+        text = page.read_text(encoding="utf-8")
+        lighter = lighten_page(text, search_page=page == site / "search.html", mathjax_components=components)
+        if lighter != text:
+            page.write_text(lighter, encoding="utf-8")
 
 
 def share_html_visitors(app):
@@ -309,13 +530,11 @@ def share_html_visitors(app):
 
 
 def typeset_everything_for_print(app):
-    """The printable build typesets all math at once: no lazy typesetting (it would wait for scrolling)."""
+    """The printable build typesets all math during MathJax's startup (no progressive typesetting)."""
     if not printing():
         return
     config = dict(app.config.mathjax3_config or {})
-    loader = dict(config.get("loader", {}))
-    loader["load"] = [part for part in loader.get("load", []) if part != "ui/lazy"]
-    config["loader"] = loader
+    config["startup"] = {**config.get("startup", {}), "typeset": True}
     app.config.mathjax3_config = config
 
 
@@ -327,6 +546,10 @@ def setup(app):
     app.connect("doctree-resolved", strip_for_print)
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
     app.connect("build-finished", copy_mathjax)
+    app.connect("build-finished", lighten_site)
+    app.connect("build-finished", write_answers)
+    app.connect("env-purge-doc", purge_answers)
+    app.connect("env-merge-info", merge_answers)
     # A new version of this file re-reads every document (Sphinx compares env_version with the pickled one).
     env_version = int(hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8], 16)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": env_version}

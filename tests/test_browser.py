@@ -289,6 +289,7 @@ def test_hostile_input_gets_feedback_as_text(browser_context, site_url, hostile)
     if result is None:  # empty input: the form still answers
         box = page.locator(f"#exercise-{exercise_id}")
         box.locator(".rotlib-check").click()
+        page.wait_for_function("(el) => el.textContent.length > 0", arg=box.locator(".rotlib-feedback").element_handle())
         result = {"text": box.locator(".rotlib-feedback").text_content(), "classes": ""}
     assert result["text"].strip(), f"no feedback for {hostile!r}"
     assert not accepted(result)
@@ -337,6 +338,6 @@ def test_download_links_return_files(browser_context, site_url, built_pdf):
 def test_mathjax_is_loaded_from_the_site(browser_context, site_url):
     context, _ = browser_context()
     page = first_page_with_math(context, site_url)
-    src = page.evaluate("() => [...document.scripts].map(s => s.src).find(s => s.includes('tex-chtml'))")
+    src = page.evaluate("() => [...document.scripts].map(s => s.src).find(s => s.includes('/mathjax/'))")
     assert src and src.startswith(site_url + "/_static/mathjax/"), src
     assert page.evaluate("() => MathJax.version").startswith("3.")

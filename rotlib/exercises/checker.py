@@ -17,7 +17,7 @@ import numpy as np
 
 from ._typing import Spec, Tree
 from .answer_data import MAX_DEPTH, Plain, plain_answer
-from .answers import judge, describe_shape
+from .answers import judge, describe_shape, yes_no_word
 from .parsing import (DECIMAL_COMMA_RE, MAX_ITEMS, UNICODE_MINUS, AnswerError, check_length, evaluate_structure, parse_expression,
                       parse_structure, shape_of, to_sympy)
 
@@ -118,11 +118,49 @@ def read_text(text: str, spec: Spec) -> Any:
     return value
 
 
-def read_plain(node: Plain, spec: dict[str, Any]) -> Any:
+YES_NO_WORDS = {"yes": 1.0, "no": 0.0, "true": 1.0, "false": 0.0}
+YES_NO_HELP = "Answer yes or no (true or false, 1 or 0 work too)."
+
+
+def read_yes_no(node: Plain) -> tuple[float, str]:
+    """A plain yes/no answer -> (1.0 for yes or 0.0 for no, a note saying how a form other than yes/no was read).
+
+    Accepted: yes/no, true/false (any case), the numbers 1 and 0, Python's True and False. Text other than
+    yes/no and Python's True/False get a note (numbers given as Python numbers do not: that form is deliberate)."""
+    kind = node["t"]
+    if kind == "bool":
+        value = 1.0 if node["v"] else 0.0
+        return value, f" ({bool(node['v'])} was read as {yes_no_word(value)}.)"
+    if kind == "str":
+        check_length(int(node.get("n", 0)))
+        word = str(node["v"]).replace(UNICODE_MINUS, "-").strip().lower()
+        if not word:
+            raise AnswerError(f"No answer yet: {YES_NO_HELP[0].lower()}{YES_NO_HELP[1:]}", "empty")
+        if word in YES_NO_WORDS:
+            value = YES_NO_WORDS[word]
+            return value, "" if word in ("yes", "no") else f" ('{word}' was read as {yes_no_word(value)}.)"
+        try:
+            number = evaluate_structure(parse_structure(word))
+        except AnswerError:
+            raise AnswerError(YES_NO_HELP, "parse") from None
+    elif kind == "real":  # a Python number: the notebook's own choice, no note
+        if node["v"] not in (0.0, 1.0):
+            raise AnswerError(f"{YES_NO_HELP} A number other than 1 or 0 is neither.", "parse")
+        return float(node["v"]), ""
+    else:
+        raise AnswerError(f"A {node['type']} is not yes or no. {YES_NO_HELP}", "type")
+    if not isinstance(number, float) or number not in (0.0, 1.0):
+        raise AnswerError(f"{YES_NO_HELP} A number other than 1 or 0 is neither.", "parse")
+    return number, f" ({int(number)} was read as {yes_no_word(number)}; you can also type yes or no.)"
+
+
+def read_plain(node: Plain, spec: Spec) -> Any:
     """A plain answer -> judge input (nested lists of floats, or an expression tree); AnswerError otherwise."""
     kind = node["t"]
     if kind == "none":
         raise AnswerError(f"No answer yet: replace None with {spec['expect']}.", "empty")
+    if spec["kind"] == "yesno":
+        return read_yes_no(node)[0]
     if kind == "bytes":
         raise AnswerError("Bytes are not an answer; give numbers or text.", "type")
     if kind == "str":
@@ -171,7 +209,9 @@ def check_plain(spec: dict[str, Any], node: Plain) -> CheckResult:
             correct, feedback = confirm_symbolic(spec, value)
     except Exception as error:
         return CheckResult(False, f"The answer could not be compared ({type(error).__name__}); expected {spec['expect']}.", "type", **meta)
-    if node.get("t") == "str" and UNICODE_MINUS in str(node.get("v")):
+    if spec["kind"] == "yesno":
+        feedback += read_yes_no(node)[1]
+    elif node.get("t") == "str" and UNICODE_MINUS in str(node.get("v")):
         feedback += UNICODE_MINUS_NOTE
     return CheckResult(correct, feedback, hint, **meta)
 
@@ -228,6 +268,8 @@ def confirm_symbolic(spec: Spec, tree: Tree) -> tuple[bool, str]:
 
 def input_help(shape: Sequence[int], kind: str, symbols: Sequence[str] = ()) -> str:
     """One line for the answer box: what to type (the grammar of parsing.py, in examples)."""
+    if kind == "yesno":
+        return "yes or no (true or false, 1 or 0 are read as yes or no)."
     if kind == "symbolic":
         names = ", ".join(symbols)
         return f"An expression in {names}, e.g. 2*{symbols[0]}^2 - sin({symbols[-1]})/3: + - * / ^, sin cos tan sqrt exp, pi."
@@ -246,6 +288,6 @@ def expected_text(shape: Sequence[int], kind: str) -> str:
         return "an expression"
     words = {"rotation_quat": "a unit quaternion [w, x, y, z]", "quaternion": "a quaternion [w, x, y, z]",
              "euler": "three angles in radians [a, b, c]", "angle": "an angle in radians",
-             "rotation_matrix": "a 3x3 rotation matrix"}
+             "rotation_matrix": "a 3x3 rotation matrix", "yesno": "yes or no"}
     return words.get(kind, describe_shape(shape))
 
