@@ -6,7 +6,7 @@ logo: ""
 only_build_toc_files: true
 exclude_patterns: [".venv/*", "_build/*", ".jupyter_cache/*", ".pytest_cache/*", ".hypothesis/*", ".ci/*", ".github/*",
                    "build/*", "dist/*", "README.md", "docs/*", "tests/*", "bench/*", "tools/*",
-                   "_ext/*", "notebooks/*", "rotlib/*", "**/.ipynb_checkpoints"]
+                   "_ext/*", "explorables/*", "notebooks/*", "rotlib/*", "**/.ipynb_checkpoints"]
 
 execute:
   execute_notebooks: cache
@@ -48,6 +48,7 @@ latex:
 sphinx:
   local_extensions:
     rotlib_book: _ext
+    explorables: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise
@@ -59,7 +60,7 @@ sphinx:
     # page may point outside the site). Keep this list in step with jupyter_book.config.get_default_sphinx_config.
     extensions: [sphinx_togglebutton, sphinx_copybutton, myst_nb, jupyter_book, sphinx_comments, sphinx_external_toc,
                  sphinx.ext.intersphinx, sphinx_design, sphinx_book_theme, sphinx_proof, sphinx_exercise,
-                 rotlib_book]
+                 rotlib_book, explorables]
     # MathJax is self-hosted: _ext/rotlib_book.py copies it into <site>/_static/mathjax after the build
     # (it is kept out of _static/ because Jupyter Book adds every .js file there to every page).
     mathjax_path: mathjax/tex-chtml-full.js
