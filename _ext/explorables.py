@@ -96,7 +96,7 @@ def parse_state(name: str, text: str) -> dict:
 def parse_presets(name: str, text: str) -> list[dict]:
     presets = []
     for item in filter(None, (part.strip() for part in text.split(";"))):
-        label, equals, rest = item.partition("=")
+        label, equals, rest = item.rpartition("=")  # a label may hold "=" (the state never does)
         if not equals or not label.strip():
             raise ExplorableError(f"explorable {name!r}: a preset is 'Label = key values, ...'; got {item!r}")
         state = parse_state(name, rest)
