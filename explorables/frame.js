@@ -9,11 +9,11 @@
     presets: [{ label: "Slides: 30° about z", state: { angles: [30, 0, 0] } }, { label: "Identity", state: { angles: [0, 0, 0] } }],
     note: "Angles in degrees (the rotation itself is computed in radians). Drag the figure, or focus it and use the arrow keys, to turn {B}; hold Shift while dragging to turn the view instead.",
     build(ex) {
-      ex.matrix = R.eulerToMatrix(ex.state.angles.map(R.radians), "ZYX");
       ex.v = ex.view({ size: 320, extent: 2.0, elevation: 25, azimuth: -60, label: "Frame A dashed and frame B solid, with the point P" });
+      // A drag or an arrow key turns {B} about a screen axis; the angles shown (to 0.001°) then define {B}.
       const turnB = (axis, angle) => {
-        ex.matrix = R.matMul(R.axisAngleToMatrix(axis, angle), ex.matrix);
-        R.matrixToEuler(ex.matrix, "ZYX").forEach((a, i) => ex.controls[NAMES[i][0]].set(R.degrees(a)));
+        const current = R.eulerToMatrix(NAMES.map(([k]) => R.radians(ex.controls[k].get())), "ZYX");
+        R.matrixToEuler(R.matMul(R.axisAngleToMatrix(axis, angle), current), "ZYX").forEach((a, i) => ex.controls[NAMES[i][0]].set(R.degrees(a)));
         ex.update("drag");
       };
       ex.v.onTurn = turnB;
@@ -22,7 +22,6 @@
       ex.presetButtons((state) => {
         if (state.angles) { state.angles.forEach((a, i) => ex.controls[NAMES[i][0]].set(a)); }
         if (state.point) { state.point.forEach((p, i) => ex.controls[`p${i}`].set(p)); }
-        ex.matrix = null;
       });
       const angles = ex.group("A_R_B = Rz(α) Ry(β) Rx(γ), intrinsic Z-Y-X");
       NAMES.forEach(([key, label], i) => ex.slider(key, label, { min: key === "beta" ? -90 : -180, max: key === "beta" ? 90 : 180, value: ex.state.angles[i], parent: angles }));
@@ -30,8 +29,7 @@
       ["x", "y", "z"].forEach((c, i) => ex.slider(`p${i}`, `${c}_B`, { min: -2, max: 2, step: 0.01, value: ex.state.point[i], unit: "", parent: point }));
     },
     update(ex, reason) {
-      if (reason !== "drag" && reason !== "view") { ex.matrix = R.eulerToMatrix(NAMES.map(([k]) => R.radians(ex.controls[k].get())), "ZYX"); }
-      const M = ex.matrix, bP = [0, 1, 2].map((i) => ex.controls[`p${i}`].get()), aP = R.matVec(M, bP);
+      const M = R.eulerToMatrix(NAMES.map(([k]) => R.radians(ex.controls[k].get())), "ZYX"), bP = [0, 1, 2].map((i) => ex.controls[`p${i}`].get()), aP = R.matVec(M, bP);
       const v = ex.v;
       v.clear();
       v.frame(R.identity(), { length: 1.5, name: "A", dashed: true });

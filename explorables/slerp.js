@@ -9,9 +9,11 @@
   function keys(ex) {
     const start = [0, 1, 2].map((i) => R.radians(ex.controls[`s${i}`].get())), end = [0, 1, 2].map((i) => R.radians(ex.controls[`e${i}`].get()));
     const q0 = R.matrixToQuat(R.eulerToMatrix(start, "ZYX")), q1raw = R.matrixToQuat(R.eulerToMatrix(end, "ZYX"));
-    const dot = R.quatDot(q0, q1raw), long = ex.controls.way.get() === "long";
+    // Equal keys have no long way (a full turn about an undefined axis): then the short way is used.
+    const same = R.quatDistance(q0, q1raw) < 1e-9;
+    const dot = R.quatDot(q0, q1raw), long = ex.controls.way.get() === "long" && !same;
     const flip = long ? dot >= 0 : dot < 0;
-    return { start, end, q0, q1raw, dot, q1: flip ? q1raw.map((x) => -x) : q1raw, long };
+    return { start, end, q0, q1raw, dot, q1: flip ? q1raw.map((x) => -x) : q1raw, long, same };
   }
   function at(k, t) {
     return {
@@ -67,7 +69,7 @@
       const arc = 2 * 2 * Math.atan2(R.norm(k.q0.map((x, i) => x - k.q1[i])), R.norm(k.q0.map((x, i) => x + k.q1[i])));
       ex.value("dot", "q0 · q1 (as used)", E.fmt(R.quatDot(k.q0, k.q1), 4));
       ex.value("turned", "Angle turned from start to end along this path", E.deg(arc, 2));
-      ex.say(`t = ${E.fmt(t, 2)}, ${k.long ? "long" : "short"} way: slerp turns ${E.deg(arc, 1)} at a constant speed ` +
+      ex.say((k.same ? "The two keys are the same orientation, so there is no long way round. " : "") + `t = ${E.fmt(t, 2)}, ${k.long ? "long" : "short"} way: slerp turns ${E.deg(arc, 1)} at a constant speed ` +
         `(the rotation between the keys is ${E.deg(total, 1)}); nlerp and the Euler path arrive at the same end at uneven speeds.`);
     },
   });

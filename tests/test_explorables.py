@@ -1,0 +1,385 @@
+"""The explorables on the built site, in Debian's Chromium, offline.
+
+For each explorable (one page load each): it loads only when scrolled near; every range input is moved by
+keyboard (arrow keys) and by pointer (a click on the track), every number box typed into, every select
+and preset and button used, the figure dragged and turned with the arrow keys; after each step the
+numbers the explorable shows are read back from the page and compared with rotlib's for the inputs shown
+in its number boxes. The SVG must really change (pixels) between two states; no console error, no request
+leaving the site. Also: with JavaScript off the static figure is there and the explorable is not; at
+375 px in dark mode nothing scrolls sideways, touch dragging works and the drawing keeps its contrast.
+"""
+from __future__ import annotations
+
+import io
+import math
+import re
+
+import numpy as np
+import pytest
+
+import rotlib
+from conftest import ROOT
+
+pytestmark = [pytest.mark.book, pytest.mark.browser]
+
+PAGES = {"frame": "rotation_matrices", "euler": "euler_angles", "gimbal": "gimbal_lock", "complex": "complex_numbers",
+         "product": "quaternions", "rodrigues": "axis_angle", "halfangle": "quaternion_rotation", "slerp": "interpolation"}
+PHONE = {"width": 375, "height": 812}
+NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?")
+rad = np.radians
+
+
+def page_url(site_url: str, name: str) -> str:
+    return f"{site_url}/chapters/{PAGES[name]}.html"
+
+
+def box_selector(name: str) -> str:
+    return f'.rotlib-explorable[data-explorable="{name}"]'
+
+
+def open_explorable(context, site_url: str, name: str, requests: list | None = None):
+    page = context.new_page()
+    if requests is not None:
+        page.on("request", lambda r: requests.append(r.url))
+    page.goto(page_url(site_url, name), wait_until="load")
+    box = page.locator(box_selector(name))
+    assert box.count() == 1, f"{name}: {box.count()} explorables on {PAGES[name]}"
+    box.scroll_into_view_if_needed()
+    page.wait_for_selector(f"{box_selector(name)}[data-ready]", timeout=10000)
+    return page, box
+
+
+def read_inputs(box) -> dict:
+    return box.evaluate("""b => {
+        const out = {};
+        b.querySelectorAll('input.rx-number[data-key]').forEach(i => { out[i.dataset.key] = Number(i.value); });
+        b.querySelectorAll('select[data-key]').forEach(s => { out[s.dataset.key] = s.value; });
+        return out;
+    }""")
+
+
+def read_outputs(box) -> dict[str, list[float]]:
+    texts = box.evaluate("""b => {
+        const out = {};
+        b.querySelectorAll('[data-out]').forEach(e => { (out[e.dataset.out] = out[e.dataset.out] || []).push(e.textContent); });
+        return out;
+    }""")
+    return {key: [float(m.replace("−", "-")) for text in parts for m in NUMBER.findall(text)] for key, parts in texts.items()}
+
+
+# ---- what rotlib says each explorable must show, from the inputs its number boxes show -------------------
+# Each returns {output key: (values, tolerance)}; the tolerance is half a unit of the last digit shown plus
+# what the 0.001 rounding of the inputs shown can move it.
+
+def zyx(angles_deg) -> np.ndarray:
+    return rotlib.euler_to_matrix(rad(angles_deg), "ZYX")
+
+
+def expect_frame(s):
+    M = zyx([s["alpha"], s["beta"], s["gamma"]])
+    bP = np.array([s["p0"], s["p1"], s["p2"]])
+    return {"matrix": (M.ravel(), 1e-4), "cosines": (np.degrees(np.arccos(np.clip(M, -1, 1))).ravel(), 0.08),
+            "point": (np.concatenate([bP, M @ bP]), 1e-3)}
+
+
+def expect_euler(s):
+    seq, angles = s["seq"], [s["a0"], s["a1"], s["a2"]]
+    other = seq[::-1] if s["compare"] == "reversed" else (seq[::-1].lower() if seq.isupper() else seq[::-1].upper())
+    M, N = rotlib.euler_to_matrix(rad(angles), seq), rotlib.euler_to_matrix(rad(angles[::-1]), other)
+    return {"left": (M.ravel(), 1e-4), "right": (N.ravel(), 1e-4),
+            "between": ([np.degrees(rotlib.geodesic_distance(M, N))], 6e-3)}
+
+
+def jacobian_zyx(angles):
+    """J_A of chapters/gimbal_lock.md (eq-euler-rates): columns z, y' = Rz y, x'' = Rz Ry x."""
+    a, b, _ = angles
+    return np.column_stack([[0, 0, 1], rotlib.rot_z(a) @ [0, 1, 0], rotlib.rot_z(a) @ rotlib.rot_y(b) @ [1, 0, 0]])
+
+
+def expect_gimbal(s):
+    angles = rad([s["alpha"], s["beta"], s["gamma"]])
+    M, J = rotlib.euler_to_matrix(angles, "ZYX"), jacobian_zyx(angles)
+    return {"matrix": (M.ravel(), 1e-4), "jacobian": (J.ravel(), 1e-4),
+            "sigma": ([np.linalg.svd(J, compute_uv=False)[-1]], 2e-4),
+            "aligned": ([abs(M[:, 0] @ [0, 0, 1])], 1e-4)}
+
+
+def expect_complex(s):
+    z, theta = s["x"] + 1j * s["y"], rad(s["theta"])
+    w = complex(rotlib.complex_rotate(z, theta))
+    c, si = math.cos(theta), math.sin(theta)
+    return {"matrix": ([c, -si, si, c], 1e-4), "numbers": ([z.real, z.imag, c, si, w.real, w.imag], 1e-4),
+            "modulus": ([abs(z), abs(w)], 1e-4)}
+
+
+def quat_of(s, name):
+    axis = np.array([s[f"{name}0"], s[f"{name}1"], s[f"{name}2"]])
+    return rotlib.axis_angle_to_quat(axis, rad(s[f"{name}angle"])) if np.linalg.norm(axis) > 1e-9 else np.array([1.0, 0, 0, 0])
+
+
+def expect_product(s):
+    p, q = quat_of(s, "p"), quat_of(s, "q")
+    pq, qp = rotlib.quat_mul(p, q), rotlib.quat_mul(q, p)
+    return {"quats": (np.concatenate([p, q, pq, qp]), 2e-4), "between": ([np.degrees(rotlib.quat_distance(pq, qp))], 0.02)}
+
+
+def unit_axis(s):
+    lon, lat = rad(s["lon"]), rad(s["lat"])
+    return np.array([math.cos(lat) * math.cos(lon), math.cos(lat) * math.sin(lon), math.sin(lat)])
+
+
+def expect_rodrigues(s):
+    n, theta, v = unit_axis(s), rad(s["theta"]), np.array([s["v0"], s["v1"], s["v2"]])
+    parallel = (n @ v) * n
+    rows = [n, v, parallel, v - parallel, np.cross(n, v), rotlib.rodrigues(v, n, theta)]
+    return {"vectors": (np.concatenate(rows), 2e-4), "matrix": (rotlib.axis_angle_to_matrix(n, theta).ravel(), 2e-4),
+            "quat": (rotlib.axis_angle_to_quat(n, theta), 2e-4)}
+
+
+def expect_halfangle(s):
+    n, theta, v = unit_axis(s), rad(s["theta"]), np.array([s["v0"], s["v1"], s["v2"]])
+    q, pure = rotlib.axis_angle_to_quat(n, theta), np.concatenate([[0.0], v])
+    qv = rotlib.quat_mul(q, pure)
+    qvq = rotlib.quat_mul(qv, rotlib.quat_conj(q))
+    assert abs(qvq[0]) < 1e-12 and np.allclose(qvq[1:], rotlib.quat_rotate(q, v))  # the sandwich is a pure quaternion
+    return {"quats": (np.concatenate([q, pure, qv, qvq]), 2e-4), "matrix": (rotlib.quat_to_matrix(q).ravel(), 2e-4)}
+
+
+def slerp_textbook(q0, q1, t):
+    omega = 2 * math.atan2(np.linalg.norm(q0 - q1), np.linalg.norm(q0 + q1))
+    return (math.sin((1 - t) * omega) * q0 + math.sin(t * omega) * q1) / math.sin(omega)
+
+
+def expect_slerp(s):
+    start, end, t = [s["s0"], s["s1"], s["s2"]], [s["e0"], s["e1"], s["e2"]], s["t"]
+    q0, q1 = rotlib.matrix_to_quat(zyx(start)), rotlib.matrix_to_quat(zyx(end))
+    short = q1 if q0 @ q1 >= 0 else -q1
+    long = s["way"] == "long" and rotlib.quat_distance(q0, q1) > 1e-9  # equal keys: no long way, the short one
+    used = -short if long else short
+    # the short way is rotlib.slerp; the long way (not in rotlib) is the textbook formula along the other arc
+    qs = slerp_textbook(q0, used, t) if long else rotlib.slerp(q0, q1, t)
+    m = (1 - t) * q0 + t * used
+    distance = np.degrees(rotlib.quat_distance(q0, q1))
+    return {"quats": (np.concatenate([q0, used, qs, m / np.linalg.norm(m)]), 2e-4),
+            "euler": (zyx([a + t * (b - a) for a, b in zip(start, end)]).ravel(), 2e-4),
+            "dot": ([q0 @ used], 2e-4), "turned": ([360 - distance if long else distance], 0.02)}
+
+
+EXPECT = {"frame": expect_frame, "euler": expect_euler, "gimbal": expect_gimbal, "complex": expect_complex,
+          "product": expect_product, "rodrigues": expect_rodrigues, "halfangle": expect_halfangle, "slerp": expect_slerp}
+
+
+def assert_agrees(name: str, box, what: str) -> dict:
+    inputs, shown = read_inputs(box), read_outputs(box)
+    for key, (values, tol) in EXPECT[name](inputs).items():
+        values = np.asarray(values, float).ravel()
+        got = np.asarray(shown.get(key, []), float)
+        assert got.shape == values.shape, f"{name} after {what}: {key} shows {got.tolist()}, expected {values.tolist()}"
+        error = np.max(np.abs(got - values))
+        assert error <= tol, f"{name} after {what}: {key} shows {got.tolist()}, rotlib {values.round(5).tolist()} (inputs {inputs})"
+    return inputs
+
+
+def screenshot(box):
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(box.locator("svg.rx-view").first.screenshot())).convert("L"), dtype=float)
+
+
+def changed_fraction(a, b) -> float:
+    if a.shape != b.shape:
+        return 1.0
+    return float(np.mean(np.abs(a - b) > 24))
+
+
+def drag(page, locator, dx: float, dy: float, steps: int = 8):
+    bounds = locator.bounding_box()
+    x, y = bounds["x"] + bounds["width"] * 0.55, bounds["y"] + bounds["height"] * 0.45
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + dx, y + dy, steps=steps)
+    page.mouse.up()
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_context, site_url, name):
+    context, record = browser_context(viewport={"width": 1280, "height": 900}, reduced_motion="reduce")
+    requests: list[str] = []
+    page = context.new_page()
+    page.on("request", lambda r: requests.append(r.url))
+    page.goto(page_url(site_url, name), wait_until="load")
+    page.wait_for_timeout(200)
+    assert not any("/explorables/core.js" in u for u in requests), f"{name}: the explorable loaded before it came near the screen"
+    assert any("/explorables/loader.js" in u for u in requests)
+    box = page.locator(box_selector(name))
+    box.scroll_into_view_if_needed()
+    page.wait_for_selector(f"{box_selector(name)}[data-ready]", timeout=10000)
+    before = screenshot(box)
+    assert_agrees(name, box, "loading")
+    live = box.locator(".rx-live")
+    assert live.get_attribute("aria-live") == "polite" and live.text_content().strip(), f"{name}: no aria-live sentence"
+
+    ranges = box.locator("input.rx-range")
+    assert ranges.count() >= 1
+    for i in range(ranges.count()):  # keyboard: arrow keys on every slider
+        slider = ranges.nth(i)
+        key = slider.get_attribute("data-key")
+        value = read_inputs(box)[key]
+        slider.focus()
+        direction = "ArrowLeft" if float(slider.get_attribute("max")) - value < 1e-9 else "ArrowRight"
+        for _ in range(3):
+            slider.press(direction)
+        assert read_inputs(box)[key] != value, f"{name}: the arrow keys did not move {key}"
+        assert_agrees(name, box, f"arrow keys on {key}")
+    for i in range(ranges.count()):  # pointer: a click on the track
+        slider = ranges.nth(i)
+        key = slider.get_attribute("data-key")
+        value = read_inputs(box)[key]
+        bounds = slider.bounding_box()
+        fraction = 0.2 if value > (float(slider.get_attribute("min")) + float(slider.get_attribute("max"))) / 2 else 0.8
+        page.mouse.click(bounds["x"] + fraction * bounds["width"], bounds["y"] + bounds["height"] / 2)
+        assert read_inputs(box)[key] != value, f"{name}: a click on the track did not move {key}"
+        assert_agrees(name, box, f"a click on {key}")
+    first_number = box.locator("input.rx-number").first  # typing into a number box
+    low, high = float(first_number.get_attribute("min")), float(first_number.get_attribute("max"))
+    typed = round(low + 0.37 * (high - low), 2)
+    first_number.fill(str(typed))
+    first_number.press("Tab")
+    assert read_inputs(box)[first_number.get_attribute("data-key")] == typed
+    assert_agrees(name, box, f"typing {typed}")
+    selects = box.locator("select.rx-select")
+    for i in range(selects.count()):
+        select = selects.nth(i)
+        options = select.locator("option")
+        current = select.input_value()
+        choice = next(options.nth(k).get_attribute("value") for k in range(options.count())
+                      if options.nth(k).get_attribute("value") != current)
+        select.focus()
+        select.select_option(choice)
+        assert_agrees(name, box, f"choosing {choice}")
+    for preset in box.locator(".rx-preset").all():
+        preset.focus()
+        preset.press("Enter")
+        assert_agrees(name, box, f"preset {preset.text_content()}")
+    for button in box.locator(".rx-controls button:not(.rx-preset)").all():  # nudge, play (reduced motion: no animation)
+        button.click()
+        page.wait_for_timeout(50)
+        assert_agrees(name, box, f"button {button.text_content()}")
+
+    view = box.locator("svg.rx-view").first
+    shown = read_inputs(box)
+    drag(page, view, 60, 25)
+    assert_agrees(name, box, "dragging the figure")
+    view.focus()
+    view.press("ArrowLeft")
+    view.press("ArrowUp")
+    assert_agrees(name, box, "arrow keys on the figure")
+    if name == "frame":  # dragging turns {B}: the angles change
+        assert read_inputs(box) != shown
+    after = screenshot(box)
+    assert changed_fraction(before, after) > 0.01, f"{name}: the drawing did not change"
+    assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
+
+
+def test_gimbal_lock_sentence_and_the_jump(browser_context, site_url):
+    """At beta = 90 the live sentence says gimbal lock; a 2 degree turn about the lost direction then moves
+    the Euler angles by far more than 2 degrees, and the angles shown are rotlib's for the turned matrix."""
+    context, record = browser_context(reduced_motion="reduce")
+    page, box = open_explorable(context, site_url, "gimbal")
+    box.locator(".rx-preset", has_text="β = 85°").click()
+    before = read_inputs(box)
+    box.locator("button", has_text="lost direction").click()
+    after = read_inputs(box)
+    a, b = rad([before["alpha"], before["beta"]])
+    lost = np.cross([0, 0, 1], rotlib.rot_z(a) @ [0, 1, 0])
+    turned = rotlib.axis_angle_to_matrix(lost, rad(2.0)) @ zyx([before["alpha"], before["beta"], before["gamma"]])
+    assert np.allclose(zyx([after["alpha"], after["beta"], after["gamma"]]), turned, atol=1e-4)
+    jump = max(abs((after[k] - before[k] + 180) % 360 - 180) for k in ("alpha", "gamma"))
+    assert jump > 10, (before, after)  # near the lock a small turn needs large changes of alpha and gamma
+    box.locator(".rx-preset", has_text="β = 90°").click()
+    page.wait_for_timeout(400)
+    assert "gimbal lock" in box.locator(".rx-live").text_content()
+    assert read_outputs(box)["sigma"] == [0.0]
+    assert record.problems() == []
+
+
+def test_euler_twin_is_the_same_frame_and_the_slides_orders_differ(browser_context, site_url):
+    context, _ = browser_context()
+    page, box = open_explorable(context, site_url, "euler")
+    box.locator(".rx-preset", has_text="both orders").click()
+    shown = read_outputs(box)
+    hand = rotlib.rot_x(rad(60)) @ rotlib.rot_y(rad(30))  # the slides: 60 about X, then 30 about the new Y
+    assert np.allclose(shown["left"], hand.ravel(), atol=1e-4)
+    assert np.allclose(shown["right"], (rotlib.rot_y(rad(30)) @ rotlib.rot_x(rad(60))).ravel(), atol=1e-4)
+    assert shown["between"][0] > 20
+    box.locator(".rx-preset", has_text="extrinsic").click()
+    assert read_outputs(box)["between"] == [0.0] and "the same frame" in box.locator(".rx-live").get_attribute("data-sentence")
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_phone_dark_touch(browser_context, site_url, name):
+    """375 px, dark mode, touch: no sideways scrolling, a touch drag changes the drawing, lines and text keep
+    their contrast against the figure's background."""
+    context, record = browser_context(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True,
+                                      color_scheme="dark")
+    context.add_init_script("try { localStorage.setItem('theme', 'dark'); localStorage.setItem('mode', 'dark'); } catch (e) {}")
+    page, box = open_explorable(context, site_url, name)
+    assert page.evaluate("() => document.documentElement.dataset.theme") == "dark"
+    width = page.evaluate("() => document.documentElement.scrollWidth")
+    assert width <= PHONE["width"] + 1, f"{name}: page is {width}px wide at {PHONE['width']}px"
+    view = box.locator("svg.rx-view").first
+    view.scroll_into_view_if_needed()
+    before = screenshot(box)
+    bounds = view.bounding_box()
+    x, y = bounds["x"] + bounds["width"] * 0.6, bounds["y"] + bounds["height"] * 0.4
+    cdp = context.new_cdp_session(page)
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": x, "y": y}]})
+    for k in range(1, 9):
+        cdp.send("Input.dispatchTouchEvent", {"type": "touchMove", "touchPoints": [{"x": x + 6 * k, "y": y + 3 * k}]})
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchEnd", "touchPoints": []})
+    page.wait_for_timeout(100)
+    assert changed_fraction(before, screenshot(box)) > 0.005, f"{name}: a touch drag did not change the drawing"
+    assert page.evaluate("() => document.documentElement.scrollWidth") <= PHONE["width"] + 1
+    contrast = box.evaluate(CONTRAST_JS)
+    assert contrast["lines"] and min(contrast["lines"]) >= 3, f"{name}: a line is hard to see in dark mode: {contrast}"
+    assert min(contrast["text"]) >= 4.5, f"{name}: text is hard to read in dark mode: {contrast}"
+    assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
+
+
+CONTRAST_JS = """b => {
+    const parse = css => (css.match(/[\\d.]+/g) || ['0', '0', '0']).slice(0, 3).map(Number);
+    const lum = ([r, g, bl]) => {
+        const f = c => { c /= 255; return c <= 0.03928 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4); };
+        return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(bl);
+    };
+    const ratio = (a, c) => { const [x, y] = [lum(a), lum(c)].sort((p, q) => q - p); return (x + 0.05) / (y + 0.05); };
+    const svg = b.querySelector('svg.rx-view');
+    const back = parse(getComputedStyle(svg).backgroundColor);
+    const lines = [...svg.querySelectorAll('line.rx-shaft, path:not(.rx-grid):not(.rx-behind)')]
+        .filter(e => getComputedStyle(e).opacity === '1')
+        .map(e => ratio(parse(getComputedStyle(e).stroke), back));
+    const panel = parse(getComputedStyle(b).backgroundColor);
+    const text = [...b.querySelectorAll('td, label, .rx-live, legend')].map(e => ratio(parse(getComputedStyle(e).color), panel));
+    return {lines, text};
+}"""
+
+
+def test_without_javascript_the_static_figure_stays(browser_context, site_url):
+    context, _ = browser_context(java_script_enabled=False)
+    page = context.new_page()
+    for name, stem in PAGES.items():
+        page.goto(page_url(site_url, name), wait_until="load")
+        box = page.locator(box_selector(name))
+        assert box.count() == 1 and not box.is_visible(), f"{name}: the placeholder shows without JavaScript"
+        figure = box.locator("xpath=ancestor::div[contains(@class,'rotlib-interactive')]/preceding-sibling::div[1]//img")
+        assert figure.count() >= 1 and figure.first.is_visible(), f"{stem}: no static figure before the explorable"
+        assert figure.first.get_attribute("alt").strip()
+
+
+def test_only_pages_with_an_explorable_load_the_loader(built_book):
+    pages = {path.stem: path.read_text(encoding="utf-8") for path in (built_book.site / "chapters").glob("*.html")}
+    with_loader = {stem for stem, text in pages.items() if "explorables/loader.js" in text}
+    assert with_loader == set(PAGES.values())
+    for file in ("loader.js", "core.js", "rotmath.js", "explorables.css", *(f"{name}.js" for name in PAGES)):
+        assert (built_book.site / "_static" / "explorables" / file).is_file(), file
+    assert not list((ROOT / "_static").glob("**/explorable*")), "explorables must stay out of _static/ (every page loads it)"
