@@ -39,6 +39,7 @@ bench: venv
 	$(PY) bench/bench_rotlib.py
 	$(PY) bench/bench_build.py
 	$(PY) bench/bench_pages.py
+	$(PY) bench/bench_explorables.py
 
 clean:
 	rm -rf _build .jupyter_cache

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import html
+import json
 import shutil
 from pathlib import Path
 
@@ -148,12 +149,23 @@ def add_loader(app, pagename, templatename, context, doctree):
         app.add_js_file("explorables/loader.js", loading_method="defer")
 
 
+def bundle(name: str) -> str:
+    """One script for explorable ``name``: rotmath.js, core.js, the stylesheet (added as a <style>), its code."""
+    css = json.dumps((SOURCE / "explorables.css").read_text(encoding="utf-8"))
+    parts = [(SOURCE / "rotmath.js").read_text(encoding="utf-8"), (SOURCE / "core.js").read_text(encoding="utf-8"),
+             f"window.RotlibExplorables.addStyle({css});\n", (SOURCE / f"{name}.js").read_text(encoding="utf-8")]
+    return f"// bundle-{name}.js: made by _ext/explorables.py from explorables/ (edit those files)\n" + "\n".join(parts)
+
+
 def copy_explorables(app, exception):
+    """Put the sources (for reading) and one bundle per explorable (what the loader fetches) into the site."""
     if exception is not None or app.builder.format != "html" or printing():
         return
     target = Path(app.outdir) / SITE_DIR
     shutil.rmtree(target, ignore_errors=True)
     shutil.copytree(SOURCE, target, ignore=shutil.ignore_patterns("*.md", "__pycache__"))
+    for name in SCHEMA:
+        (target / f"bundle-{name}.js").write_text(bundle(name), encoding="utf-8")
 
 
 def setup(app):

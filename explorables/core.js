@@ -4,6 +4,7 @@
 // Angles are degrees here, at the reader's edge; RotMath (rotmath.js) works in radians.
 (function () {
   "use strict";
+  if (window.RotlibExplorables) { return; }  // a second bundle on the same page: keep the first registry
   const R = window.RotMath;
   const SVG_NS = "http://www.w3.org/2000/svg";
   const registry = new Map();
@@ -327,8 +328,16 @@
     }
   }
 
+  function addStyle(css) {
+    if (document.getElementById("rotlib-explorables-css")) { return; }
+    const style = el("style", { id: "rotlib-explorables-css" });
+    style.textContent = css;
+    document.head.append(style);
+  }
+
   function mount(box) {
     if (box.dataset.ready) { return; }
+    performance.mark(`explorable-mount:${box.id}`);
     const config = JSON.parse(box.querySelector(".rotlib-explorable-config").textContent);
     const spec = registry.get(config.name);
     if (!spec) { throw new Error(`explorables: ${config.name} is not registered`); }
@@ -340,6 +349,6 @@
     performance.mark(`explorable-ready:${box.id}`);
   }
 
-  window.RotlibExplorables = { register: (name, spec) => registry.set(name, spec), mount, fmt, deg, el, svgEl, reducedMotion,
+  window.RotlibExplorables = { register: (name, spec) => registry.set(name, spec), mount, addStyle, fmt, deg, el, svgEl, reducedMotion,
     nextSerial: () => ++serial };
 })();

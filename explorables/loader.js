@@ -1,6 +1,7 @@
 // Loader of the explorables (added by _ext/explorables.py only to pages that have one). It shows the
-// placeholders, and when one comes near the viewport loads the stylesheet, the rotation module, the shared
-// drawing code and that explorable's own file, all from this directory of the site; nothing before.
+// placeholders, and when one comes within 600 px of the viewport loads its bundle (the stylesheet, the
+// rotation module, the shared drawing code and the explorable's own code) from this directory of the site;
+// nothing before.
 (function () {
   "use strict";
   const script = document.currentScript;
@@ -8,12 +9,13 @@
   const boxes = Array.from(document.querySelectorAll(".rotlib-explorable"));
   if (!boxes.length) { return; }
   const cache = new Map();
+  // One request per explorable: bundle-<name>.js (made by _ext/explorables.py from rotmath.js, core.js, the
+  // stylesheet and <name>.js).
   function load(file) {
     if (!cache.has(file)) {
       cache.set(file, new Promise((resolve, reject) => {
-        const css = file.endsWith(".css");
-        const el = document.createElement(css ? "link" : "script");
-        if (css) { el.rel = "stylesheet"; el.href = base + file; } else { el.src = base + file; el.async = false; }
+        const el = document.createElement("script");
+        el.src = base + file;
         el.onload = () => resolve(el);
         el.onerror = () => reject(new Error(`explorables: could not load ${file}`));
         document.head.appendChild(el);
@@ -24,8 +26,7 @@
   function start(box) {
     const name = box.dataset.explorable;
     performance.mark(`explorable-start:${box.id}`);
-    Promise.all([load("explorables.css"), load("rotmath.js"), load("core.js")])
-      .then(() => load(`${name}.js`))
+    load(`bundle-${name}.js`)
       .then(() => window.RotlibExplorables.mount(box))
       .catch((error) => {
         box.classList.add("rx-failed");
@@ -40,6 +41,6 @@
     for (const entry of entries) {
       if (entry.isIntersecting) { observer.unobserve(entry.target); start(entry.target); }
     }
-  }, { rootMargin: "200px 0px" });
+  }, { rootMargin: "600px 0px" });  // "near": as MathJax's lazy typesetting (lazyMargin)
   boxes.forEach((box) => observer.observe(box));
 })();

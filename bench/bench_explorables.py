@@ -1,0 +1,244 @@
+"""The explorables in headless Debian Chromium (offline): time to ready, redraw time, added page weight.
+
+Per explorable, on its chapter page of a built site (served on 127.0.0.1, every other request blocked):
+- *ready*: from the moment the page jumps to the explorable (``scrollIntoView``, cold cache: its bundle is
+  fetched then) until it is drawn and usable (``data-ready``; performance mark ``explorable-ready:<id>``);
+  and, for a reader scrolling with the mouse wheel, from its first pixel entering the viewport. Median over
+  ``--runs`` fresh browser contexts. Target: 100 ms.
+- *redraw*: the explorable's redraw (performance marks ``explorable-redraw-start/end:<id>`` around it) for
+  100 slider moves (input events on its first range input) and 100 drag moves (pointer moves over its
+  figure, by playwright's mouse); median and 95th percentile. Also *to frame*: from the input event to the
+  next animation frame callback after the redraw, for the slider moves. Target: median <= 16 ms.
+- *weight*: what the explorable adds to its page, gzipped as a web host sends it: the loader, its bundle
+  (rotmath.js, core.js, the stylesheet, its own code) and its placeholder in the HTML. Target: 150 KB.
+
+Usage: python bench/bench_explorables.py [--site DIR] [--runs N] [--write docs/explorables.md]
+Builds the site first (tools/build_book.py) when --site is not given and _build/html does not exist.
+"""
+from __future__ import annotations
+
+import argparse
+import gzip
+import re
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tools"), str(ROOT / "bench")]
+from site_browser import launch, serve  # noqa: E402
+import bench_build as site_report  # noqa: E402  (shared report helpers)
+
+PAGES = {"frame": "rotation_matrices", "euler": "euler_angles", "gimbal": "gimbal_lock", "complex": "complex_numbers",
+         "product": "quaternions", "rodrigues": "axis_angle", "halfangle": "quaternion_rotation", "slerp": "interpolation"}
+SHARED = ["loader.js"]  # plus bundle-<name>.js (rotmath.js, core.js, the stylesheet, <name>.js)
+TARGET_READY_MS, TARGET_REDRAW_MS, TARGET_KB = 100.0, 16.0, 150.0
+MOVES = 100
+
+SLIDER_MOVES_JS = """async ([selector, moves]) => {
+    const box = document.querySelector(selector), range = box.querySelector('input.rx-range');
+    const name = 'explorable-redraw:' + box.id;
+    const lo = Number(range.min), hi = Number(range.max), step = Number(range.step) || 1;
+    const before = performance.getEntriesByName(name).length, toFrame = [];
+    for (let i = 0; i < moves; i++) {
+        const t0 = performance.now();
+        range.value = String(lo + ((i * 7) % Math.max(1, Math.floor((hi - lo) / step))) * step);
+        range.dispatchEvent(new Event('input', {bubbles: true}));
+        await new Promise(resolve => requestAnimationFrame(() => { toFrame.push(performance.now() - t0); resolve(); }));
+    }
+    return {redraw: performance.getEntriesByName(name).slice(before).map(e => e.duration), toFrame};
+}"""
+
+
+def gzipped(data: bytes) -> int:
+    return len(gzip.compress(data, compresslevel=6))
+
+
+def placeholder_bytes(html: str, name: str) -> int:
+    match = re.search(rf'<div class="rotlib-interactive docutils container">\s*<div class="rotlib-explorable"[^>]*'
+                      rf'data-explorable="{name}".*?</div>\s*</div>', html, re.S)
+    return len(match.group(0).encode()) if match else 0
+
+
+def weight(site: Path, name: str) -> dict:
+    folder = site / "_static" / "explorables"
+    html = (site / "chapters" / f"{PAGES[name]}.html").read_text(encoding="utf-8")
+    files = {f: (folder / f).read_bytes() for f in SHARED + [f"bundle-{name}.js"]}
+    placeholder = placeholder_bytes(html, name)
+    raw = sum(len(b) for b in files.values()) + placeholder
+    zipped = sum(gzipped(b) for b in files.values()) + placeholder  # the placeholder counted ungzipped (upper bound)
+    return {"raw_kb": raw / 1000, "gzip_kb": zipped / 1000, "own_gzip_kb": gzipped((folder / f"{name}.js").read_bytes()) / 1000}
+
+
+def measure_ready(browser, base: str, name: str) -> float:
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
+    page = context.new_page()
+    page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    page.wait_for_timeout(300)
+    selector = f'.rotlib-explorable[data-explorable="{name}"]'
+    page.evaluate("s => { window.__scrolledAt = performance.now(); document.querySelector(s).scrollIntoView(); }", selector)
+    page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
+    ready, own = page.evaluate("""s => {
+        const id = document.querySelector(s).id, at = (m) => performance.getEntriesByName(m + ':' + id)[0].startTime;
+        return [at('explorable-ready') - window.__scrolledAt, at('explorable-ready') - at('explorable-start')];
+    }""", selector)
+    context.close()
+    return ready, own
+
+
+VISIBLE_WATCH_JS = """s => {
+    const box = document.querySelector(s);
+    new IntersectionObserver((entries, observer) => {
+        if (entries.some(e => e.isIntersecting)) { window.__visibleAt = performance.now(); observer.disconnect(); }
+    }).observe(box);
+}"""
+
+
+def measure_ready_scrolling(browser, base: str, name: str) -> float:
+    """A reader scrolling down with the mouse wheel (150 px per frame): ready time after the explorable's first
+    pixel enters the viewport (0 if it was ready before)."""
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
+    page = context.new_page()
+    page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    page.wait_for_timeout(300)
+    selector = f'.rotlib-explorable[data-explorable="{name}"]'
+    top = page.evaluate("s => document.querySelector(s).getBoundingClientRect().top + scrollY - 2 * innerHeight", selector)
+    page.evaluate("y => scrollTo(0, Math.max(0, y))", top)  # start two screens above it
+    page.wait_for_timeout(300)
+    page.evaluate(VISIBLE_WATCH_JS, selector)
+    page.mouse.move(640, 450)
+    for _ in range(200):
+        if page.evaluate("() => window.__visibleAt !== undefined"):
+            break
+        page.mouse.wheel(0, 150)
+        page.wait_for_timeout(16)
+    page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
+    ready = page.evaluate("s => performance.getEntriesByName('explorable-ready:' + document.querySelector(s).id)[0].startTime"
+                          " - window.__visibleAt", selector)
+    context.close()
+    return max(0.0, ready)
+
+
+def measure_redraw(browser, base: str, name: str) -> dict:
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
+    page = context.new_page()
+    page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    selector = f'.rotlib-explorable[data-explorable="{name}"]'
+    page.locator(selector).scroll_into_view_if_needed()
+    page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
+    sliders = page.evaluate(SLIDER_MOVES_JS, [selector, MOVES])
+    view = page.locator(f"{selector} svg.rx-view").first
+    view.scroll_into_view_if_needed()
+    box = view.bounding_box()
+    count = page.evaluate("s => performance.getEntriesByName('explorable-redraw:' + document.querySelector(s).id).length", selector)
+    x, y = box["x"] + box["width"] * 0.55, box["y"] + box["height"] * 0.45
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(MOVES):
+        page.mouse.move(x + 40 * ((i % 20) / 20 - 0.5), y + 30 * ((i % 10) / 10 - 0.5))
+    page.mouse.up()
+    drags = page.evaluate("([s, n]) => performance.getEntriesByName('explorable-redraw:' + document.querySelector(s).id)"
+                          ".slice(n).map(e => e.duration)", [selector, count])
+    context.close()
+    return {"slider": sliders["redraw"], "to_frame": sliders["toFrame"], "drag": drags}
+
+
+def percentile(values: list[float], p: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(round(p * (len(ordered) - 1))))] if ordered else float("nan")
+
+
+def run(site: Path, runs: int) -> list[dict]:
+    from playwright.sync_api import sync_playwright
+
+    server, base = serve(site)
+    rows = []
+    try:
+        with sync_playwright() as playwright:
+            browser = launch(playwright)
+            measure_ready(browser, base, "frame")  # warm the browser process
+            for name in PAGES:
+                jumps = [measure_ready(browser, base, name) for _ in range(runs)]
+                ready, own = [j[0] for j in jumps], [j[1] for j in jumps]
+                scrolling = [measure_ready_scrolling(browser, base, name) for _ in range(runs)]
+                redraw = measure_redraw(browser, base, name)
+                rows.append({"name": name, "page": PAGES[name], "ready_ms": statistics.median(ready), "ready_max": max(ready), "own_ms": statistics.median(own),
+                             "scroll_ms": statistics.median(scrolling), "scroll_max": max(scrolling),
+                             "slider_med": statistics.median(redraw["slider"]), "slider_p95": percentile(redraw["slider"], 0.95),
+                             "frame_med": statistics.median(redraw["to_frame"]),
+                             "drag_med": statistics.median(redraw["drag"]) if redraw["drag"] else float("nan"),
+                             "drag_p95": percentile(redraw["drag"], 0.95), "drags": len(redraw["drag"]),
+                             "sliders": len(redraw["slider"]), **weight(site, name)})
+            browser.close()
+    finally:
+        server.shutdown()
+    return rows
+
+
+def verdict(ok: bool) -> str:
+    return "meets" if ok else "MISSES"
+
+
+def table(rows: list[dict], runs: int) -> str:
+    lines = [f"Headless Debian Chromium, 1280 px, cold cache, {runs} runs (median and worst). *Ready, jump*: from "
+             "`scrollIntoView()` (the page jumps to the explorable; its bundle is fetched then) until it is drawn and "
+             "usable (`data-ready`); in brackets the part from the loader's start (the intersection callback) to ready: "
+             "fetching the bundle, running it, the first drawing (the rest is the page's own work after a jump, "
+             "mostly MathJax typesetting what came into view). *Ready, scrolling*: a reader scrolls down with the mouse wheel, 150 px a frame; "
+             "time from the explorable's first pixel entering the viewport until it is ready (0: ready before; the "
+             "loader starts 600 px ahead). *Redraw*: the "
+             f"redraw between performance marks over {MOVES} slider moves and {MOVES} drag moves (median / 95th "
+             "percentile). *To frame*: from the slider's input event to the next animation frame (median). *Adds*: the "
+             "loader, the bundle (rotmath.js, core.js, stylesheet, the explorable's own code) and its placeholder, "
+             f"gzipped (own code alone in brackets). Targets: ready <= {TARGET_READY_MS:.0f} ms, median redraw <= "
+             f"{TARGET_REDRAW_MS:.0f} ms, adds <= {TARGET_KB:.0f} KB gzipped.", "",
+             "| explorable | page | ready, jump: median / worst (loader to ready) ms | ready, scrolling: median / worst ms | "
+             "slider redraw ms, median / p95 | to frame ms | drag redraw ms, median / p95 | KB raw | KB gzipped (own) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(f"| {r['name']} | {r['page']} | {r['ready_ms']:.0f} / {r['ready_max']:.0f} ({r['own_ms']:.0f}) | "
+                     f"{r['scroll_ms']:.0f} / {r['scroll_max']:.0f} | "
+                     f"{r['slider_med']:.2f} / {r['slider_p95']:.2f} | {r['frame_med']:.1f} | "
+                     f"{r['drag_med']:.2f} / {r['drag_p95']:.2f} ({r['drags']} moves) | {r['raw_kb']:.0f} | "
+                     f"{r['gzip_kb']:.1f} ({r['own_gzip_kb']:.1f}) |")
+    ready = max(r["ready_ms"] for r in rows)
+    scrolling = max(r["scroll_ms"] for r in rows)
+    redraw = max(max(r["slider_med"], r["drag_med"]) for r in rows)
+    kb = max(r["gzip_kb"] for r in rows)
+    lines += ["", f"Slowest ready after a jump (median) {ready:.0f} ms: {verdict(ready <= TARGET_READY_MS)} the "
+              f"{TARGET_READY_MS:.0f} ms target (ratio {ready / TARGET_READY_MS:.2f}); slowest ready when scrolled to (median) "
+              f"{scrolling:.0f} ms: {verdict(scrolling <= TARGET_READY_MS)} it; slowest median redraw {redraw:.2f} ms: "
+              f"{verdict(redraw <= TARGET_REDRAW_MS)} the {TARGET_REDRAW_MS:.0f} ms target (ratio {redraw / TARGET_REDRAW_MS:.2f}); "
+              f"heaviest {kb:.1f} KB gzipped: {verdict(kb <= TARGET_KB)} the {TARGET_KB:.0f} KB target "
+              f"(ratio {kb / TARGET_KB:.2f}). {site_report.chromium_version()}. {site_report.machine_line()}"]
+    return "\n".join(lines)
+
+
+def ok(rows: list[dict]) -> bool:
+    return all(r["scroll_ms"] <= TARGET_READY_MS and max(r["slider_med"], r["drag_med"]) <= TARGET_REDRAW_MS
+               and r["gzip_kb"] <= TARGET_KB for r in rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--site", type=Path, default=None)
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--write", type=Path, default=ROOT / "docs" / "explorables.md")
+    args = parser.parse_args(argv)
+    site = args.site or ROOT / "_build" / "html"
+    if not (site / "index.html").is_file():
+        subprocess.run([sys.executable, str(ROOT / "tools" / "build_book.py")], check=True, cwd=ROOT)
+    rows = run(site, args.runs)
+    text = table(rows, args.runs)
+    print(text)
+    if args.write:
+        site_report.update_section(args.write, "Measured", text)
+    return 0 if ok(rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
