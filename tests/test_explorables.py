@@ -209,11 +209,12 @@ def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_contex
     page.on("request", lambda r: requests.append(r.url))
     page.goto(page_url(site_url, name), wait_until="load")
     page.wait_for_timeout(200)
-    assert not any("/explorables/core.js" in u for u in requests), f"{name}: the explorable loaded before it came near the screen"
+    assert not any("/explorables/bundle-" in u for u in requests), f"{name}: the explorable loaded before it came near the screen"
     assert any("/explorables/loader.js" in u for u in requests)
     box = page.locator(box_selector(name))
     box.scroll_into_view_if_needed()
     page.wait_for_selector(f"{box_selector(name)}[data-ready]", timeout=10000)
+    assert [u.rsplit("/", 1)[1] for u in requests if "/explorables/" in u and "loader" not in u] == [f"bundle-{name}.js"]
     before = screenshot(box)
     assert_agrees(name, box, "loading")
     live = box.locator(".rx-live")
