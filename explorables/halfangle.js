@@ -79,7 +79,7 @@
       m.textContent = mark;
       svg.append(m);
     };
-    dial(75, theta, [`body: θ = ${E.fmt(R.degrees(theta), 0)}°`, `R = I at 0°, 360°, 720°`], "home");
+    dial(75, theta, [`body: θ = ${E.fmt(R.degrees(theta), 0)}°`, "home: 0°, 360°, 720°"], "home");
     dial(225, theta / 2, [`q: θ/2 = ${E.fmt(R.degrees(theta / 2), 0)}°`, `w = cos(θ/2) = ${E.fmt(Math.cos(theta / 2), 2)}`], "q = +1");
   }
 })();

@@ -328,6 +328,9 @@ def test_phone_dark_touch(browser_context, site_url, name):
     assert page.evaluate("() => document.documentElement.dataset.theme") == "dark"
     width = page.evaluate("() => document.documentElement.scrollWidth")
     assert width <= PHONE["width"] + 1, f"{name}: page is {width}px wide at {PHONE['width']}px"
+    crowded = box.evaluate("b => [...b.querySelectorAll('.rx-table-wrap')].filter(w => w.scrollWidth > w.clientWidth + 1)"
+                           ".map(w => w.dataset.table)")
+    assert crowded == [], f"{name}: tables wider than the phone (they would scroll): {crowded}"
     view = box.locator("svg.rx-view").first
     view.scroll_into_view_if_needed()
     before = screenshot(box)
