@@ -18,6 +18,7 @@ Builds the site first (tools/build_book.py) when --site is not given and _build/
 from __future__ import annotations
 
 import argparse
+import contextlib
 import gzip
 import re
 import statistics
@@ -71,11 +72,17 @@ def weight(site: Path, name: str) -> dict:
     return {"raw_kb": raw / 1000, "gzip_kb": zipped / 1000, "own_gzip_kb": gzipped((folder / f"{name}.js").read_bytes()) / 1000}
 
 
-def measure_ready(browser, base: str, name: str) -> float:
+def offline_page(browser, base: str, name: str):
+    """(context, page) with the explorable's chapter loaded, every request outside the site aborted."""
     context = browser.new_context(viewport={"width": 1280, "height": 900})
     context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
     page = context.new_page()
     page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    return context, page
+
+
+def measure_ready(browser, base: str, name: str) -> float:
+    context, page = offline_page(browser, base, name)
     page.wait_for_timeout(300)
     selector = f'.rotlib-explorable[data-explorable="{name}"]'
     page.evaluate("s => { window.__scrolledAt = performance.now(); document.querySelector(s).scrollIntoView(); }", selector)
@@ -99,10 +106,7 @@ VISIBLE_WATCH_JS = """s => {
 def measure_ready_scrolling(browser, base: str, name: str) -> float:
     """A reader scrolling down with the mouse wheel (150 px per frame): ready time after the explorable's first
     pixel enters the viewport (0 if it was ready before)."""
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-    context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
-    page = context.new_page()
-    page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    context, page = offline_page(browser, base, name)
     page.wait_for_timeout(300)
     selector = f'.rotlib-explorable[data-explorable="{name}"]'
     top = page.evaluate("s => document.querySelector(s).getBoundingClientRect().top + scrollY - 2 * innerHeight", selector)
@@ -123,10 +127,7 @@ def measure_ready_scrolling(browser, base: str, name: str) -> float:
 
 
 def measure_redraw(browser, base: str, name: str) -> dict:
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-    context.route("**/*", lambda route, request: route.continue_() if request.url.startswith(base) else route.abort())
-    page = context.new_page()
-    page.goto(f"{base}/chapters/{PAGES[name]}.html", wait_until="load")
+    context, page = offline_page(browser, base, name)
     selector = f'.rotlib-explorable[data-explorable="{name}"]'
     page.locator(selector).scroll_into_view_if_needed()
     page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
@@ -152,31 +153,37 @@ def percentile(values: list[float], p: float) -> float:
     return ordered[min(len(ordered) - 1, int(round(p * (len(ordered) - 1))))] if ordered else float("nan")
 
 
-def run(site: Path, runs: int) -> list[dict]:
+@contextlib.contextmanager
+def browser_on(site: Path):
+    """(Chromium, base URL) with ``site`` served on 127.0.0.1; both stopped afterwards."""
     from playwright.sync_api import sync_playwright
 
     server, base = serve(site)
-    rows = []
-    try:
-        with sync_playwright() as playwright:
-            browser = launch(playwright)
-            measure_ready(browser, base, "frame")  # warm the browser process
-            for name in PAGES:
-                jumps = [measure_ready(browser, base, name) for _ in range(runs)]
-                ready, own = [j[0] for j in jumps], [j[1] for j in jumps]
-                scrolling = [measure_ready_scrolling(browser, base, name) for _ in range(runs)]
-                redraw = measure_redraw(browser, base, name)
-                rows.append({"name": name, "page": PAGES[name], "ready_ms": statistics.median(ready), "ready_max": max(ready), "own_ms": statistics.median(own),
-                             "scroll_ms": statistics.median(scrolling), "scroll_max": max(scrolling),
-                             "slider_med": statistics.median(redraw["slider"]), "slider_p95": percentile(redraw["slider"], 0.95),
-                             "frame_med": statistics.median(redraw["to_frame"]),
-                             "drag_med": statistics.median(redraw["drag"]) if redraw["drag"] else float("nan"),
-                             "drag_p95": percentile(redraw["drag"], 0.95), "drags": len(redraw["drag"]),
-                             "sliders": len(redraw["slider"]), **weight(site, name)})
-            browser.close()
-    finally:
-        server.shutdown()
-    return rows
+    with sync_playwright() as playwright:
+        browser = launch(playwright)
+        yield browser, base
+        browser.close()
+    server.shutdown()
+
+
+def row(browser, base: str, site: Path, name: str, runs: int) -> dict:
+    jumps = [measure_ready(browser, base, name) for _ in range(runs)]
+    ready, own = [j[0] for j in jumps], [j[1] for j in jumps]
+    scrolling = [measure_ready_scrolling(browser, base, name) for _ in range(runs)]
+    redraw = measure_redraw(browser, base, name)
+    return {"name": name, "page": PAGES[name], "ready_ms": statistics.median(ready), "ready_max": max(ready),
+            "own_ms": statistics.median(own), "scroll_ms": statistics.median(scrolling), "scroll_max": max(scrolling),
+            "slider_med": statistics.median(redraw["slider"]), "slider_p95": percentile(redraw["slider"], 0.95),
+            "frame_med": statistics.median(redraw["to_frame"]),
+            "drag_med": statistics.median(redraw["drag"]) if redraw["drag"] else float("nan"),
+            "drag_p95": percentile(redraw["drag"], 0.95), "drags": len(redraw["drag"]),
+            "sliders": len(redraw["slider"]), **weight(site, name)}
+
+
+def run(site: Path, runs: int) -> list[dict]:
+    with browser_on(site) as (browser, base):
+        measure_ready(browser, base, "frame")  # warm the browser process
+        return [row(browser, base, site, name, runs) for name in PAGES]
 
 
 def verdict(ok: bool) -> str:
@@ -223,20 +230,25 @@ def ok(rows: list[dict]) -> bool:
                and r["gzip_kb"] <= TARGET_KB for r in rows)
 
 
+def built_site(site: Path | None) -> Path:
+    """The given site, or _build/html (built first when missing)."""
+    site = site or ROOT / "_build" / "html"
+    if not (site / "index.html").is_file():
+        subprocess.run([sys.executable, str(ROOT / "tools" / "build_book.py")], check=True, cwd=ROOT)
+    return site
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--site", type=Path, default=None)
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--write", type=Path, default=ROOT / "docs" / "explorables.md")
     args = parser.parse_args(argv)
-    site = args.site or ROOT / "_build" / "html"
-    if not (site / "index.html").is_file():
-        subprocess.run([sys.executable, str(ROOT / "tools" / "build_book.py")], check=True, cwd=ROOT)
-    rows = run(site, args.runs)
-    text = table(rows, args.runs)
-    print(text)
+    rows = run(built_site(args.site), args.runs)
+    report = table(rows, args.runs)
+    print(report)
     if args.write:
-        site_report.update_section(args.write, "Measured", text)
+        site_report.update_section(args.write, "Measured", report)
     return 0 if ok(rows) else 1
 
 

@@ -48,10 +48,10 @@
       this.scale = size / (2 * extent);
       this.camera = cameraMatrix(elevation, azimuth);
       this.onTurn = onTurn;  // (worldAxis, angle) -> void; default: turn the view
-      this.svg = svgEl("svg", { viewBox: `0 0 ${size} ${size}`, class: "rx-view", role: "img", tabindex: "0", "aria-label": label,
-        focusable: "true" });
-      this.title = svgEl("title");
-      this.svg.append(this.title);
+      // role="application": a screen reader passes the arrow keys to the figure (they turn it) instead of reading on.
+      this.svg = svgEl("svg", { viewBox: `0 0 ${size} ${size}`, class: "rx-view", role: "application", tabindex: "0",
+        "aria-roledescription": "interactive figure", "aria-label": `${label}. Arrow keys turn it; drag it with a pointer.`,
+        "aria-describedby": `${ex.id}-live` });
       this.layer = svgEl("g");
       this.svg.append(this.layer);
       this.dragging = null;
@@ -189,7 +189,7 @@
       this.figures = el("div", { class: "rx-figures" });
       this.controlArea = el("div", { class: "rx-controls" });
       this.readouts = el("div", { class: "rx-readouts" });
-      this.live = el("p", { class: "rx-live", "aria-live": "polite", role: "status" });
+      this.live = el("p", { class: "rx-live", id: `${this.id}-live`, "aria-live": "polite", role: "status" });
       this.note = el("p", { class: "rx-note", text: spec.note || "Angles in degrees. Drag the figure or focus it and use the arrow keys to turn it." });
       box.append(this.heading, this.figures, this.controlArea, this.readouts, this.live, this.note);
     }
@@ -258,6 +258,35 @@
       b.addEventListener("click", onClick);
       (parent || this.controlArea).append(b);
       return b;
+    }
+    // Axis n as longitude phi and latitude lambda (sliders "lon", "lat"): n = (cos l cos p, cos l sin p, sin l).
+    axisSliders(label, axis) {
+      const g = this.group(label);
+      this.slider("lon", "φ, longitude of n", { value: 0, parent: g });
+      this.slider("lat", "λ, latitude of n", { min: -90, max: 90, value: 90, parent: g });
+      this.setAxis(axis);
+    }
+    setAxis(axis) {
+      const n = R.scale(axis, 1 / R.norm(axis));
+      this.controls.lon.set(R.degrees(Math.atan2(n[1], n[0])));
+      this.controls.lat.set(R.degrees(Math.asin(Math.max(-1, Math.min(1, n[2])))));
+    }
+    axis() {
+      const lon = R.radians(this.controls.lon.get()), lat = R.radians(this.controls.lat.get());
+      return [Math.cos(lat) * Math.cos(lon), Math.cos(lat) * Math.sin(lon), Math.sin(lat)];
+    }
+    vectorSliders(label, vector) {
+      const g = this.group(label);
+      ["x", "y", "z"].forEach((c, i) => this.slider(`v${i}`, `v ${c}`, { min: -1.2, max: 1.2, step: 0.01, value: vector[i], unit: "", parent: g }));
+    }
+    vector() { return [0, 1, 2].map((i) => this.controls[`v${i}`].get()); }
+    // Presets of the axis-angle explorables: any of axis, angle (the slider "theta") and vector.
+    axisAnglePresets() {
+      this.presetButtons((state) => {
+        if (state.axis) { this.setAxis(state.axis); }
+        if (state.angle) { this.controls.theta.set(state.angle[0]); }
+        if (state.vector) { state.vector.forEach((x, i) => this.controls[`v${i}`].set(x)); }
+      });
     }
     presetButtons(apply) {
       if (!this.presets.length) { return; }

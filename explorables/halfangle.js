@@ -4,7 +4,6 @@
 (function () {
   "use strict";
   const R = window.RotMath, E = window.RotlibExplorables;
-  const axisFrom = (lon, lat) => [Math.cos(lat) * Math.cos(lon), Math.cos(lat) * Math.sin(lon), Math.sin(lat)];
   E.register("halfangle", {
     defaults: { axis: [0, 0, 1], angle: 90, vector: [1, 0, 0.5] },
     presets: [{ label: "360°: home, q = −1", state: { angle: 360 } }, { label: "720°: q = +1", state: { angle: 720 } },
@@ -14,28 +13,16 @@
       ex.dial = E.svgEl("svg", { viewBox: "0 0 300 175", class: "rx-view rx-dial", role: "img", "aria-label": "Dials of the body angle and of q" });
       const wrap = E.el("figure", { class: "rx-figure" }, ex.dial, E.el("figcaption", { text: "Left: the body turns by θ. Right: q turns by θ/2." }));
       ex.figures.append(wrap);
-      const setAxis = (axis) => {
-        const n = R.scale(axis, 1 / R.norm(axis));
-        ex.controls.lon.set(R.degrees(Math.atan2(n[1], n[0]))); ex.controls.lat.set(R.degrees(Math.asin(n[2])));
-      };
-      ex.presetButtons((state) => {
-        if (state.axis) { setAxis(state.axis); }
-        if (state.angle) { ex.controls.theta.set(state.angle[0]); }
-        if (state.vector) { state.vector.forEach((x, i) => ex.controls[`v${i}`].set(x)); }
-      });
+      ex.axisAnglePresets();
       ex.slider("theta", "θ, the turn (0 to 720°)", { min: 0, max: 720, value: [].concat(ex.state.angle)[0] });
       ex.button("Play 0° → 720°", () => ex.animate(6000, (u) => { ex.controls.theta.set(720 * u); ex.update("play"); }, () => ex.announce()));
-      const g = ex.group("Axis n: (cos λ cos φ, cos λ sin φ, sin λ)");
-      ex.slider("lon", "φ, longitude of n", { value: 0, parent: g });
-      ex.slider("lat", "λ, latitude of n", { min: -90, max: 90, value: 90, parent: g });
-      setAxis(ex.state.axis);
-      const gv = ex.group("The vector v (a pure quaternion [0, v])");
-      ["x", "y", "z"].forEach((c, i) => ex.slider(`v${i}`, `v ${c}`, { min: -1.2, max: 1.2, step: 0.01, value: ex.state.vector[i], unit: "", parent: gv }));
+      ex.axisSliders("Axis n: (cos λ cos φ, cos λ sin φ, sin λ)", ex.state.axis);
+      ex.vectorSliders("The vector v (a pure quaternion [0, v])", ex.state.vector);
     },
     update(ex) {
-      const n = axisFrom(R.radians(ex.controls.lon.get()), R.radians(ex.controls.lat.get()));
+      const n = ex.axis();
       const thetaDeg = ex.controls.theta.get(), theta = R.radians(thetaDeg);
-      const vec = [0, 1, 2].map((i) => ex.controls[`v${i}`].get());
+      const vec = ex.vector();
       const q = R.axisAngleToQuat(n, theta), pure = [0, ...vec];
       const qv = R.quatMul(q, pure), qvq = R.quatMul(qv, R.quatConj(q));
       const v = ex.v;

@@ -4,7 +4,6 @@
 (function () {
   "use strict";
   const R = window.RotMath, E = window.RotlibExplorables;
-  const axisFrom = (lon, lat) => [Math.cos(lat) * Math.cos(lon), Math.cos(lat) * Math.sin(lon), Math.sin(lat)];
   E.register("rodrigues", {
     defaults: { axis: [0, 0, 1], angle: 90, vector: [1, 0, 0.5] },
     presets: [{ label: "90° about z", state: { axis: [0, 0, 1], angle: 90, vector: [1, 0, 0.5] } },
@@ -18,9 +17,7 @@
         const sy = (ex.v.size / 2 - (e.clientY - box.top) * ex.v.size / box.height) / ex.v.scale;
         const r2 = sx * sx + sy * sy, k = r2 > 1 ? 1 / Math.sqrt(r2) : 1;
         const screen = [sx * k, sy * k, Math.sqrt(Math.max(0, 1 - r2 * k * k))];
-        const n = R.matVec(R.transpose(ex.v.camera), screen);
-        ex.controls.lon.set(R.degrees(Math.atan2(n[1], n[0])));
-        ex.controls.lat.set(R.degrees(Math.asin(Math.max(-1, Math.min(1, n[2])))));
+        ex.setAxis(R.matVec(R.transpose(ex.v.camera), screen));
         ex.update("drag");
         return true;
       };
@@ -32,27 +29,15 @@
       };
       const down = ex.v.pointerDown.bind(ex.v);
       ex.v.pointerDown = (e) => { down(e); if (!e.shiftKey) { dragAxis(e, ex.v.svg.getBoundingClientRect()); } };
-      const setAxis = (axis) => {
-        const n = R.scale(axis, 1 / R.norm(axis));
-        ex.controls.lon.set(R.degrees(Math.atan2(n[1], n[0]))); ex.controls.lat.set(R.degrees(Math.asin(n[2])));
-      };
-      ex.presetButtons((state) => {
-        if (state.axis) { setAxis(state.axis); }
-        if (state.angle) { ex.controls.theta.set(state.angle[0]); }
-        if (state.vector) { state.vector.forEach((x, i) => ex.controls[`v${i}`].set(x)); }
-      });
-      const g = ex.group("Axis n (a unit vector): n = (cos λ cos φ, cos λ sin φ, sin λ)");
-      ex.slider("lon", "φ, longitude of n", { value: 0, parent: g });
-      ex.slider("lat", "λ, latitude of n", { min: -90, max: 90, value: 90, parent: g });
-      setAxis(ex.state.axis);
+      ex.axisAnglePresets();
+      ex.axisSliders("Axis n (a unit vector): n = (cos λ cos φ, cos λ sin φ, sin λ)", ex.state.axis);
       ex.slider("theta", "θ, angle about n", { min: -360, max: 360, value: [].concat(ex.state.angle)[0] });
-      const gv = ex.group("The vector v");
-      ["x", "y", "z"].forEach((c, i) => ex.slider(`v${i}`, `v ${c}`, { min: -1.2, max: 1.2, step: 0.01, value: ex.state.vector[i], unit: "", parent: gv }));
+      ex.vectorSliders("The vector v", ex.state.vector);
     },
     update(ex) {
-      const n = axisFrom(R.radians(ex.controls.lon.get()), R.radians(ex.controls.lat.get()));
+      const n = ex.axis();
       const thetaDeg = ex.controls.theta.get(), theta = R.radians(thetaDeg);
-      const vec = [0, 1, 2].map((i) => ex.controls[`v${i}`].get());
+      const vec = ex.vector();
       const turned = R.rodrigues(vec, n, theta), parts = R.rodriguesParts(vec, n);
       const M = R.axisAngleToMatrix(n, theta), q = R.axisAngleToQuat(n, theta);
       const v = ex.v;

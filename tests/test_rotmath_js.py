@@ -8,31 +8,19 @@ from __future__ import annotations
 import gzip
 import json
 import math
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from test_checker_js import node, run_js  # the same node runner as the answer checker's tests
+
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "tests" / "fixtures" / "rotmath_cases.json.gz"
 HARNESS = ROOT / "tests" / "js" / "run_rotmath.js"
 MODULE = ROOT / "explorables" / "rotmath.js"
 MAX_ERROR = 1e-12
-
-
-def node() -> str:
-    path = shutil.which("node")
-    if path is None:
-        pytest.fail("node is not installed: the explorables' JS module is tested with node (Debian package 'nodejs')")
-    return path
-
-
-def run_js(source: str) -> str:
-    completed = subprocess.run([node(), "-e", source], capture_output=True, text=True, timeout=60, cwd=ROOT)
-    assert completed.returncode == 0, completed.stderr
-    return completed.stdout
 
 
 @pytest.fixture(scope="module")
