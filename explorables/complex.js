@@ -6,18 +6,27 @@
   E.register("complex", {
     defaults: { z: [4, 1], angle: 30 },
     presets: [{ label: "Slides: (4 + i) turned 30°", state: { z: [4, 1], angle: 30 } }],
-    note: "Angles in degrees. Drag the point z, or focus the figure and move z with the arrow keys (0.1 a step).",
+    note: "Angles in degrees. Drag the point z (or drag the tip of e^iθ to turn θ); or focus the figure and move z with the arrow keys (0.1 a step).",
     build(ex) {
       ex.v = ex.view({ size: 320, extent: 5.5, elevation: 90, azimuth: -90, label: "The complex plane with z, e^(iθ) and z e^(iθ)" });
+      // A drag that starts near the tip of e^{i theta} turns theta; any other drag moves z.
+      const planePoint = (e, box) => [((e.clientX - box.left) * ex.v.size / box.width - ex.v.size / 2) / ex.v.scale,
+        (ex.v.size / 2 - (e.clientY - box.top) * ex.v.size / box.height) / ex.v.scale];
       const setFromPointer = (e, box) => {
-        const x = ((e.clientX - box.left) * ex.v.size / box.width - ex.v.size / 2) / ex.v.scale;
-        const y = (ex.v.size / 2 - (e.clientY - box.top) * ex.v.size / box.height) / ex.v.scale;
-        ex.controls.x.set(Math.round(x * 100) / 100); ex.controls.y.set(Math.round(y * 100) / 100);
+        const [x, y] = planePoint(e, box);
+        if (ex.dragTheta) { ex.controls.theta.set(Math.round(R.degrees(Math.atan2(y, x)) * 10) / 10); } else {
+          ex.controls.x.set(Math.round(x * 100) / 100); ex.controls.y.set(Math.round(y * 100) / 100);
+        }
         ex.update("drag");
       };
       ex.v.onDrag = setFromPointer;
       const down = ex.v.pointerDown.bind(ex.v);
-      ex.v.pointerDown = (e) => { down(e); setFromPointer(e, ex.v.svg.getBoundingClientRect()); };
+      ex.v.pointerDown = (e) => {
+        down(e);
+        const box = ex.v.svg.getBoundingClientRect(), [x, y] = planePoint(e, box), t = R.radians(ex.controls.theta.get());
+        ex.dragTheta = Math.hypot(x - Math.cos(t), y - Math.sin(t)) < 0.5;
+        setFromPointer(e, box);
+      };
       ex.v.onKey = (key) => {
         const d = { ArrowLeft: [-0.1, 0], ArrowRight: [0.1, 0], ArrowUp: [0, 0.1], ArrowDown: [0, -0.1] }[key];
         ex.controls.x.set(ex.controls.x.get() + d[0]); ex.controls.y.set(ex.controls.y.get() + d[1]);

@@ -387,3 +387,31 @@ def test_only_pages_with_an_explorable_load_the_loader(built_book):
     for file in ("loader.js", "core.js", "rotmath.js", "explorables.css", *(f"{name}.js" for name in PAGES)):
         assert (built_book.site / "_static" / "explorables" / file).is_file(), file
     assert not list((ROOT / "_static").glob("**/explorable*")), "explorables must stay out of _static/ (every page loads it)"
+
+
+def test_complex_drag_turns_theta_from_the_tip_and_moves_z_elsewhere(browser_context, site_url):
+    context, record = browser_context()
+    page, box = open_explorable(context, site_url, "complex")
+    box.locator(".rx-preset", has_text="Slides").click()
+    view = box.locator("svg.rx-view")
+    bounds = view.bounding_box()
+    per_unit = bounds["width"] / 11.0  # the view spans -5.5 .. 5.5
+
+    def at(x, y):
+        return bounds["x"] + bounds["width"] / 2 + x * per_unit, bounds["y"] + bounds["height"] / 2 - y * per_unit
+
+    page.mouse.move(*at(math.cos(rad(30)), math.sin(rad(30))))
+    page.mouse.down()
+    page.mouse.move(*at(-0.5, 0.866), steps=6)
+    page.mouse.up()
+    shown = read_inputs(box)
+    assert abs(shown["theta"] - 120) < 3 and (shown["x"], shown["y"]) == (4, 1), shown
+    assert_agrees("complex", box, "dragging the tip of e^(i theta)")
+    page.mouse.move(*at(4, 1))
+    page.mouse.down()
+    page.mouse.move(*at(-2, 3), steps=6)
+    page.mouse.up()
+    shown = read_inputs(box)
+    assert abs(shown["x"] + 2) < 0.1 and abs(shown["y"] - 3) < 0.1 and abs(shown["theta"] - 120) < 3, shown
+    assert_agrees("complex", box, "dragging z")
+    assert record.problems() == []
