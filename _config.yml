@@ -6,7 +6,7 @@ logo: ""
 only_build_toc_files: true
 exclude_patterns: [".venv/*", "_build/*", ".jupyter_cache/*", ".pytest_cache/*", ".hypothesis/*", ".ci/*", ".github/*",
                    "build/*", "dist/*", "README.md", "docs/*", "tests/*", "bench/*", "tools/*",
-                   "_ext/*", "notebooks/*", "rotlib/*", "**/.ipynb_checkpoints"]
+                   "_ext/*", "explorables/*", "notebooks/*", "rotlib/*", "**/.ipynb_checkpoints"]
 
 execute:
   execute_notebooks: cache
@@ -49,6 +49,7 @@ sphinx:
   local_extensions:
     rotlib_book: _ext
     rotlib_api: _ext
+    explorables: _ext
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise
@@ -60,7 +61,7 @@ sphinx:
     # page may point outside the site). Keep this list in step with jupyter_book.config.get_default_sphinx_config.
     extensions: [sphinx_togglebutton, sphinx_copybutton, myst_nb, jupyter_book, sphinx_comments, sphinx_external_toc,
                  sphinx.ext.intersphinx, sphinx_design, sphinx_book_theme, sphinx_proof, sphinx_exercise,
-                 rotlib_book, sphinx.ext.autodoc, rotlib_api]
+                 rotlib_book, sphinx.ext.autodoc, rotlib_api, explorables]
     # The Reference part (_ext/rotlib_api.py): signatures with the type hints as written (ArrayLike, NDArray[...]).
     autodoc_typehints: signature
     autodoc_typehints_format: short
