@@ -30,6 +30,7 @@ from . import _validate
 
 try:
     import matplotlib
+    import matplotlib.text
     import matplotlib.pyplot as plt
 except ImportError as error:  # pragma: no cover - depends on the installation
     raise ImportError("rotlib.plot needs matplotlib: pip install 'rotlib[plot]'") from error
@@ -48,6 +49,14 @@ GREY = "#7F7F7F"
 FRAME_COLORS = (VERMILLION, BLUISH_GREEN, BLUE)
 PALETTE = (BLUE, VERMILLION, BLUISH_GREEN, REDDISH_PURPLE, ORANGE, SKY_BLUE, BLACK)
 
+# Phone readers: the narrowest column the book's figures get (a captioned figure at a 375 px wide screen is
+# 327 CSS px wide), the smallest text size allowed there, and the widest row of panels new_figure draws.
+PHONE_FIGURE_PX = 327
+MIN_TEXT_CSS_PX = 9.0
+PHONE_ROW_WIDTH = 6.4  # inches: at 100 dpi a row is at most ~660 px, shrunk by about 1/2 on a phone
+MAX_COLUMNS = 2
+SMALLEST_TEXT_KEY = "rotlib-smallest-text-px"  # PNG text chunk written by finish(): see smallest_text_px
+
 BOOK_RC = {
     "figure.facecolor": "white",
     "figure.edgecolor": "white",
@@ -61,9 +70,14 @@ BOOK_RC = {
     "xtick.color": "#333333",
     "ytick.color": "#333333",
     "axes.prop_cycle": matplotlib.cycler(color=list(PALETTE)),
-    "font.size": 11,
+    # Every text at least 12 pt: at the book's 100 dpi that is 16.7 px, the size of the body text on a desktop,
+    # and it stays above 9 CSS px when a two-panel figure (<= PHONE_ROW_WIDTH wide) is shrunk onto a phone.
+    "font.size": 12,
     "axes.titlesize": 12,
-    "legend.fontsize": 10,
+    "axes.labelsize": 12,
+    "xtick.labelsize": 12,
+    "ytick.labelsize": 12,
+    "legend.fontsize": 12,
     "legend.framealpha": 1.0,
     "figure.dpi": 100,
     "savefig.dpi": 100,
@@ -109,10 +123,12 @@ def is_3d(ax) -> bool:
 
 
 def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0, title: str | None = None,
-                 labels: Sequence[str] = ("x", "y", "z")):
+                 labels: Sequence[str] = ("x", "y", "z"), tick_labels: bool = False):
     """Prepare a 3D axes: equal scale on all axes from ``-limit`` to ``limit``, light panes, axis labels.
 
-    ``elev`` and ``azim`` are matplotlib's view angles in degrees (the only degrees of this module).
+    ``elev`` and ``azim`` are matplotlib's view angles in degrees (the only degrees of this module). The grid
+    lines stay; their numbers are left out unless ``tick_labels`` (the book's 3D figures show directions, not
+    coordinates, and fifteen small numbers are what a phone cannot show legibly).
     Example Input: ``setup_axes3d(ax, limit=1.5, title="{B} in {A}")``; Output: the same ``ax``.
     """
     if not is_3d(ax):
@@ -129,7 +145,11 @@ def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0,
     ax.set_xticks(ticks)
     ax.set_yticks(ticks)
     ax.set_zticks(ticks)
-    ax.tick_params(labelsize=8)
+    if not tick_labels:
+        ax.set_xticklabels([])
+        ax.set_yticklabels([])
+        ax.set_zticklabels([])
+        ax.tick_params(pad=0)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_pane_color((0.96, 0.96, 0.96, 1.0))
     if title:
@@ -159,21 +179,42 @@ def setup_axes2d(ax, limit: float = 1.2, title: str | None = None, labels: Seque
     return ax
 
 
+def grid_shape(panels: int, max_columns: int = MAX_COLUMNS) -> tuple[int, int]:
+    """(rows, columns) of the grid that holds ``panels`` panels with at most ``max_columns`` per row.
+
+    Example Input: ``grid_shape(4)``; Output: ``(2, 2)``; ``grid_shape(3)`` is ``(2, 2)`` (one cell empty).
+    """
+    columns = min(panels, max_columns)
+    return -(-panels // columns), columns
+
+
 def new_figure(ncols: int = 1, nrows: int = 1, projection: str | None = "3d", width: float = 4.2,
-               height: float | None = None, limit: float = 1.2, **setup):
+               height: float | None = None, limit: float = 1.2, max_columns: int = MAX_COLUMNS, **setup):
     """A figure with ``nrows * ncols`` prepared axes (3D by default, ``projection=None`` for 2D).
 
-    Returns ``(fig, axes)`` with ``axes`` a flat list. The figure background is opaque white whatever the
-    style in force. Extra keywords go to :func:`setup_axes3d` / :func:`setup_axes2d`.
+    Returns ``(fig, axes)`` with ``axes`` a flat list in reading order. The figure background is opaque white
+    whatever the style in force. Extra keywords go to :func:`setup_axes3d` / :func:`setup_axes2d`.
+
+    Phone readers: the panels re-flow into rows of at most ``max_columns`` (``ncols=4`` gives a 2 x 2 grid),
+    and a row of several panels is at most ``PHONE_ROW_WIDTH`` inches wide (``width`` is the width of one
+    panel, reduced if needed), so that the book's 12 pt text stays above ``MIN_TEXT_CSS_PX`` when the figure
+    is shrunk into a phone's ``PHONE_FIGURE_PX`` column.
     Example Input: ``fig, (left, right) = new_figure(ncols=2)``; Output: a figure with two 3D axes.
     """
     if not (isinstance(ncols, int) and isinstance(nrows, int)) or ncols < 1 or nrows < 1:
         raise ValueError(f"ncols and nrows must be positive integers, got ncols={ncols!r}, nrows={nrows!r}")
+    if not isinstance(max_columns, int) or max_columns < 1:
+        raise ValueError(f"max_columns must be a positive integer, got {max_columns!r}")
+    panels = nrows * ncols
+    if ncols > max_columns:
+        nrows, ncols = grid_shape(panels, max_columns)
+    if ncols > 1:
+        width = min(width, PHONE_ROW_WIDTH / ncols)
     height = width if height is None else height
     fig = plt.figure(figsize=(width * ncols, height * nrows), facecolor="white")
     fig.patch.set_alpha(1.0)
     axes = []
-    for index in range(nrows * ncols):
+    for index in range(panels):
         if projection == "3d":
             ax = fig.add_subplot(nrows, ncols, index + 1, projection="3d")
             setup_axes3d(ax, limit=limit, **setup)
@@ -203,7 +244,7 @@ def draw_vector(ax, vector, origin=None, color: str = BLUE, label: str | None = 
                                              linestyle=linestyle, alpha=alpha, shrinkA=0, shrinkB=0,
                                              mutation_scale=14), **kwargs)
     if label:
-        ax.text(*(start + label_offset * tip), label, color=color, fontsize=11, ha="center", va="center")
+        ax.text(*(start + label_offset * tip), label, color=color, ha="center", va="center")
     return artist
 
 
@@ -290,17 +331,67 @@ def draw_arc(ax, axis, start, angle: float, radius: float = 0.5, center=(0.0, 0.
     if label:
         middle = points[len(points) // 2]
         offset = _as_vector(center, 3, "center")
-        ax.text(*(offset + 1.25 * (middle - offset)), label, color=color, fontsize=10, ha="center",
-                va="center")
+        ax.text(*(offset + 1.25 * (middle - offset)), label, color=color, ha="center", va="center")
     return line
 
 
-def finish(fig):
-    """Final touch before a figure is shown: an opaque white background whatever the style in force.
+def smallest_text_px(fig, dpi: float | None = None) -> float | None:
+    """The size in pixels of the smallest visible text of ``fig`` saved at ``dpi`` (``fig.dpi`` by default).
 
-    (The notebook's inline backend already crops to the drawn content, so no layout call is needed.)
+    Counts every non-empty visible text: titles, axis labels, tick labels, legends, annotations (the size of a
+    mathtext label is its base size; its sub- and superscripts are drawn about 70 % of it). None if the figure
+    has no text. On a page the figure is shrunk to the column: the text then measures
+    ``smallest_text_px(fig) * column_width / image_width`` CSS pixels.
+    Example Input: ``fig.text(0.5, 0.5, "hi", fontsize=9)`` on an empty 100 dpi figure;
+    Output: ``smallest_text_px(fig) == 12.5`` (9 pt = 9/72 inch = 12.5 px).
+    """
+    fig.canvas.draw()  # tick labels exist only once the figure is laid out
+    sizes = [text.get_fontsize() for text in fig.findobj(matplotlib.text.Text)
+             if text.get_visible() and text.get_text().strip() and text.figure is fig]
+    if not sizes:
+        return None
+    return min(sizes) * (fig.dpi if dpi is None else dpi) / 72.0
+
+
+def _ipython_kernel():
+    """The running IPython kernel shell (a notebook, the book's build), or None (a script, a terminal)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython comes with Jupyter
+        return None
+    shell = get_ipython()
+    return shell if shell is not None and getattr(shell, "kernel", None) is not None else None
+
+
+def figure_png(fig) -> bytes:
+    """``fig`` as PNG bytes, as a notebook shows it (tight bounding box, ``fig.dpi``), with the size of its
+    smallest text in pixels stored in the PNG text chunk ``SMALLEST_TEXT_KEY`` (the book's phone test reads it).
+
+    Example Input: ``figure_png(fig)[:8]``; Output: ``b"\\x89PNG\\r\\n\\x1a\\n"``.
+    """
+    import io
+
+    smallest = smallest_text_px(fig)
+    metadata = {} if smallest is None else {SMALLEST_TEXT_KEY: f"{smallest:.3f}"}
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=fig.dpi, bbox_inches="tight", facecolor="white", metadata=metadata)
+    return buffer.getvalue()
+
+
+def finish(fig):
+    """Final touch: an opaque white background whatever the style in force; in a notebook, show the figure.
+
+    In a Jupyter kernel (a notebook, the book's build) the figure is shown at once as the PNG of
+    :func:`figure_png` (which records its smallest text size for the phone test) and closed, so the inline
+    backend does not show it a second time; elsewhere (a script) it is left open for ``plt.show()``.
+    End the cell with ``finish(fig);`` (the semicolon keeps the returned figure from being shown again).
     Example Input: ``finish(fig)``; Output: the same figure, ``fig.get_facecolor() == (1, 1, 1, 1)``.
     """
     fig.patch.set_facecolor("white")
     fig.patch.set_alpha(1.0)
+    if _ipython_kernel() is not None:
+        from IPython.display import Image, display
+
+        display(Image(data=figure_png(fig), format="png"))
+        plt.close(fig)
     return fig

@@ -101,3 +101,56 @@ def test_frame_needs_a_3d_axes():
     fig, (ax,) = plot.new_figure(projection=None)
     with pytest.raises(TypeError, match="3D"):
         plot.draw_frame(ax, np.eye(3))
+
+
+def test_smallest_text_px_converts_points_to_pixels():
+    fig = plt.figure(figsize=(2, 2), dpi=100)
+    assert plot.smallest_text_px(fig) is None  # no text at all
+    fig.text(0.1, 0.5, "big", fontsize=20)
+    fig.text(0.1, 0.2, "small", fontsize=9)
+    fig.text(0.1, 0.8, "   ", fontsize=2)  # blank text is not text a reader has to read
+    hidden = fig.text(0.5, 0.5, "hidden", fontsize=3)
+    hidden.set_visible(False)
+    assert plot.smallest_text_px(fig) == pytest.approx(9 * 100 / 72)
+    assert plot.smallest_text_px(fig, dpi=200) == pytest.approx(9 * 200 / 72)
+
+
+def test_figure_png_records_the_smallest_text_size():
+    PIL = pytest.importorskip("PIL.Image")
+    import io
+
+    with plot.book_style():
+        fig, (ax,) = plot.new_figure(projection=None)
+        ax.legend(handles=ax.plot([0, 1], [0, 1], label="a line"), fontsize=7)
+        png = plot.figure_png(fig)
+    image = PIL.open(io.BytesIO(png))
+    assert float(image.text[plot.SMALLEST_TEXT_KEY]) == pytest.approx(7 * 100 / 72, abs=1e-3)
+
+
+def test_book_figures_use_no_text_below_the_book_size():
+    """With the book's style, the helpers' texts (labels, titles, arrow labels) are all at least 12 pt."""
+    with plot.book_style():
+        fig, (ax3d,) = plot.new_figure(title="a frame")
+        plot.draw_frame(ax3d, rot_z_by_hand(0.3), label="B")
+        plot.draw_arc(ax3d, [0, 0, 1], [1, 0, 0], 0.3, label="0.3")
+        assert plot.smallest_text_px(fig) == pytest.approx(12 * 100 / 72)
+        # the 3D grid keeps its lines but shows no numbers
+        assert all(not label.get_text() for label in ax3d.xaxis.get_ticklabels())
+        fig2d, (ax2d,) = plot.new_figure(projection=None, limit=2)
+        assert plot.smallest_text_px(fig2d) == pytest.approx(12 * 100 / 72)
+
+
+def test_many_panels_reflow_into_rows_of_two_that_fit_a_phone():
+    assert plot.grid_shape(1) == (1, 1) and plot.grid_shape(2) == (1, 2)
+    assert plot.grid_shape(3) == (2, 2) and plot.grid_shape(4) == (2, 2) and plot.grid_shape(5, 3) == (2, 3)
+    fig, axes = plot.new_figure(ncols=4, width=3.0)
+    assert len(axes) == 4
+    rows = [ax.get_subplotspec().rowspan.start for ax in axes]
+    columns = [ax.get_subplotspec().colspan.start for ax in axes]
+    assert (rows, columns) == ([0, 0, 1, 1], [0, 1, 0, 1])  # reading order
+    width, height = fig.get_size_inches()
+    assert width <= plot.PHONE_ROW_WIDTH + 1e-12 and height == pytest.approx(2 * width / 2)
+    single, _ = plot.new_figure(width=5.0)
+    assert single.get_size_inches()[0] == pytest.approx(5.0)  # one panel keeps the width asked for
+    with pytest.raises(ValueError, match="max_columns"):
+        plot.new_figure(ncols=2, max_columns=0)
