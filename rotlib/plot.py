@@ -136,7 +136,7 @@ def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0,
     ax.set_xlim(-limit, limit)
     ax.set_ylim(-limit, limit)
     ax.set_zlim(-limit, limit)
-    ax.set_box_aspect((1, 1, 1))
+    ax.set_box_aspect((1, 1, 1), zoom=1.15)  # the cube fills its panel (matplotlib leaves a wide margin)
     ax.view_init(elev=elev, azim=azim)
     ax.set_xlabel(labels[0])
     ax.set_ylabel(labels[1])
