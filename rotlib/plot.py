@@ -152,6 +152,9 @@ def setup_axes3d(ax, limit: float = 1.2, elev: float = 22.0, azim: float = 35.0,
         ax.tick_params(pad=0)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_pane_color((0.96, 0.96, 0.96, 1.0))
+        # dark edges of the cube: enough dark ink for the figure to stand out in dark mode (WCAG 3:1)
+        axis.line.set_color("#333333")
+        axis.line.set_linewidth(1.5)
     if title:
         ax.set_title(title)
     return ax
@@ -353,7 +356,7 @@ def smallest_text_px(fig, dpi: float | None = None) -> float | None:
     return min(sizes) * (fig.dpi if dpi is None else dpi) / 72.0
 
 
-def _ipython_kernel():
+def _ipython_kernel() -> object | None:
     """The running IPython kernel shell (a notebook, the book's build), or None (a script, a terminal)."""
     try:
         from IPython import get_ipython
