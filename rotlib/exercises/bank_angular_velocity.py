@@ -3,12 +3,15 @@ rate, one exact integration step, the rotation vector of a quaternion."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .bank_axis_angle import random_direction
 from .registry import Exercise, register
 from .text import deg, mat, num, quat, vec
@@ -16,50 +19,54 @@ from .text import deg, mat, num, quat, vec
 GYRO = "(what a gyroscope strapped to the body measures: the angular velocity in body coordinates)"
 
 
-def random_rate(rng) -> list:
+def random_rate(rng: np.random.Generator) -> list[float]:
     w = rng.integers(-3, 4, size=3).astype(float)
-    return w.tolist() if w.any() else [0.0, 0.0, 1.0]
+    rate: list[float] = w.tolist() if w.any() else [0.0, 0.0, 1.0]
+    return rate
 
 
-def random_orientation(rng) -> dict:
+def random_orientation(rng: np.random.Generator) -> dict[str, Any]:
     return {"axis": random_direction(rng), "angle": math.radians(int(rng.integers(1, 12)) * 15)}
 
 
-def orientation_matrix(p) -> np.ndarray:
-    return rl.axis_angle_to_matrix(p["orientation"]["axis"], p["orientation"]["angle"])
+def orientation_matrix(p: Params) -> NDArray[np.float64]:
+    R: NDArray[np.float64] = rl.axis_angle_to_matrix(p["orientation"]["axis"], p["orientation"]["angle"])
+    return R
 
 
-def orientation_quat(p) -> np.ndarray:
-    return rl.axis_angle_to_quat(p["orientation"]["axis"], p["orientation"]["angle"])
+def orientation_quat(p: Params) -> NDArray[np.float64]:
+    q: NDArray[np.float64] = rl.axis_angle_to_quat(p["orientation"]["axis"], p["orientation"]["angle"])
+    return q
 
 
-def pure(w) -> np.ndarray:
-    return np.r_[0.0, np.asarray(w, float)]
+def pure(w: ArrayLike) -> NDArray[np.float64]:
+    quaternion: NDArray[np.float64] = np.r_[0.0, np.asarray(w, float)]
+    return quaternion
 
 
 # -- the rate of a rotation matrix ---------------------------------------------------------------
 
-def wr_params(rng, seed):
+def wr_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"orientation": {"axis": [0.0, 0.0, 1.0], "angle": math.radians(30)}, "omega": [1.0, 0.0, 0.0]}
     return {"orientation": random_orientation(rng), "omega": random_rate(rng)}
 
 
-def wr_statement(p):
+def wr_statement(p: Params) -> str:
     return (f"A body has the orientation $$R = {{}}^W\\mathbf R_B = {mat(orientation_matrix(p))}$$ and turns with the angular "
             f"velocity $\\boldsymbol\\omega = {vec(p['omega'])}$ rad/s, written in **world** coordinates. Give $\\dot R$.")
 
 
-def wr_solution(p):
+def wr_solution(p: Params) -> Answer:
     return rl.skew(p["omega"]) @ orientation_matrix(p)
 
 
-def wr_solution_text(p):
+def wr_solution_text(p: Params) -> str:
     return (f"For a world-frame rate, $\\dot R = [\\boldsymbol\\omega]_\\times R$ with $[\\boldsymbol\\omega]_\\times = "
             f"{mat(rl.skew(p['omega']))}$: $$ \\dot R = {mat(wr_solution(p))} $$")
 
 
-def wr_mistakes(p):
+def wr_mistakes(p: Params) -> list[Mistake]:
     R, K = orientation_matrix(p), rl.skew(p["omega"])
     return [d.mistake("frame", "You used the body-frame formula R [ω]x: with ω in world coordinates the skew matrix "
                                "goes on the left, [ω]x R.", R @ K),
@@ -76,28 +83,28 @@ register(Exercise(
 
 # -- gyro rates in the world ----------------------------------------------------------------------
 
-def bw_params(rng, seed):
+def bw_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"orientation": {"axis": [0.0, 0.0, 1.0], "angle": math.radians(90)}, "omega": [1.0, 0.0, 0.5]}
     return {"orientation": random_orientation(rng), "omega": random_rate(rng)}
 
 
-def bw_statement(p):
+def bw_statement(p: Params) -> str:
     return (f"A body with the orientation $$R = {{}}^W\\mathbf R_B = {mat(orientation_matrix(p))}$$ has the gyroscope "
             f"reading ${{}}^B\\boldsymbol\\omega = {vec(p['omega'])}$ rad/s {GYRO}. Give the angular velocity in "
             "world coordinates.")
 
 
-def bw_solution(p):
+def bw_solution(p: Params) -> Answer:
     return orientation_matrix(p) @ np.asarray(p["omega"])
 
 
-def bw_solution_text(p):
+def bw_solution_text(p: Params) -> str:
     return ("An angular velocity is a vector like any other: ${}^W\\boldsymbol\\omega = {}^W\\mathbf R_B\\,"
             f"{{}}^B\\boldsymbol\\omega = {vec(bw_solution(p))}$ rad/s.")
 
 
-def bw_mistakes(p):
+def bw_mistakes(p: Params) -> list[Mistake]:
     return [d.mistake("frame", "You used R^T, which maps world coordinates to body coordinates: the gyro's body "
                                "rate goes to the world with W_R_B itself.", orientation_matrix(p).T @ np.asarray(p["omega"]))]
 
@@ -111,28 +118,28 @@ register(Exercise(
 
 # -- the quaternion rate --------------------------------------------------------------------------
 
-def qr_params(rng, seed):
+def qr_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"orientation": {"axis": [0.0, 0.0, 1.0], "angle": math.radians(90)}, "omega": [2.0, 0.0, 0.0]}
     return {"orientation": random_orientation(rng), "omega": random_rate(rng)}
 
 
-def qr_statement(p):
+def qr_statement(p: Params) -> str:
     return (f"A body has the orientation quaternion $q = {quat(orientation_quat(p))}$ (scalar first) and the gyroscope "
             f"reading ${{}}^B\\boldsymbol\\omega = {vec(p['omega'])}$ rad/s {GYRO}. Give $\\dot q$ as "
             "$[\\dot q_0, \\dot q_1, \\dot q_2, \\dot q_3]$.")
 
 
-def qr_solution(p):
+def qr_solution(p: Params) -> Answer:
     return 0.5 * rl.quat_mul(orientation_quat(p), pure(p["omega"]))
 
 
-def qr_solution_text(p):
+def qr_solution_text(p: Params) -> str:
     return ("For a body-frame rate, $\\dot q = \\tfrac12\\, q \\otimes [0, {}^B\\boldsymbol\\omega]$ (the rate multiplies "
             f"on the right): $\\dot q = {quat(qr_solution(p))}$.")
 
 
-def qr_mistakes(p):
+def qr_mistakes(p: Params) -> list[Mistake]:
     q, w = orientation_quat(p), pure(p["omega"])
     return [d.mistake("frame", "You multiplied on the left, 1/2 [0, ω] q: that is the formula for a world-frame ω. "
                                "A gyro's body rate multiplies on the right, 1/2 q [0, ω].", 0.5 * rl.quat_mul(w, q)),
@@ -150,28 +157,28 @@ register(Exercise(
 
 # -- one exact integration step -------------------------------------------------------------------
 
-def es_params(rng, seed):
+def es_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"orientation": {"axis": [0.0, 0.0, 1.0], "angle": math.radians(90)}, "omega": [0.0, 6.0, 0.0],
                 "dt": 0.1}
     return {"orientation": random_orientation(rng), "omega": random_rate(rng), "dt": float(rng.choice([0.2, 0.25, 0.3]))}
 
 
-def es_step(p, half=True) -> np.ndarray:
+def es_step(p: Params, half: bool = True) -> NDArray[np.float64]:
     return rl.rotvec_to_quat(np.asarray(p["omega"]) * p["dt"] * (1.0 if half else 2.0))
 
 
-def es_statement(p):
+def es_statement(p: Params) -> str:
     return (f"A body has the orientation $q = {quat(orientation_quat(p))}$. Its gyroscope reads the constant rate "
             f"${{}}^B\\boldsymbol\\omega = {vec(p['omega'])}$ rad/s {GYRO} for $\\Delta t = {num(p['dt'])}$ s. Give the "
             "orientation quaternion at the end of the step (exactly, with the exponential map).")
 
 
-def es_solution(p):
+def es_solution(p: Params) -> Answer:
     return rl.quat_mul(orientation_quat(p), es_step(p))
 
 
-def es_solution_text(p):
+def es_solution_text(p: Params) -> str:
     v = np.asarray(p["omega"]) * p["dt"]
     return (f"The step turns by the rotation vector $\\boldsymbol\\omega\\Delta t = {vec(v)}$ (angle "
             f"${num(np.linalg.norm(v))}$ rad) about the **body** axes, so it multiplies on the right: "
@@ -179,7 +186,7 @@ def es_solution_text(p):
             f"{quat(es_solution(p))}$.")
 
 
-def es_mistakes(p):
+def es_mistakes(p: Params) -> list[Mistake]:
     q = orientation_quat(p)
     euler = q + 0.5 * p["dt"] * rl.quat_mul(q, pure(p["omega"]))
     return [d.mistake("frame", "You applied the step on the left (a world-frame rotation): a gyro measures in the "
@@ -198,23 +205,23 @@ register(Exercise(
 
 # -- the rotation vector of a quaternion ----------------------------------------------------------
 
-def lv_params(rng, seed):
+def lv_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:  # w < 0: the long way round unless q is flipped first
         return {"q": (-rl.axis_angle_to_quat([0.0, 0.0, 1.0], math.radians(60))).tolist()}
     q = rl.axis_angle_to_quat(random_direction(rng), math.radians(int(rng.integers(2, 12)) * 15))
     return {"q": (q * float(rng.choice([-1.0, 1.0]))).tolist()}
 
 
-def lv_statement(p):
+def lv_statement(p: Params) -> str:
     return (f"Give the rotation vector $\\boldsymbol\\theta = \\theta\\,\\hat{{\\mathbf n}}$ (radians, "
             f"$0 \\le \\theta \\le \\pi$) of the rotation quaternion $q = {quat(p['q'])}$.")
 
 
-def lv_solution(p):
+def lv_solution(p: Params) -> Answer:
     return rl.quat_to_rotvec(p["q"])
 
 
-def lv_solution_text(p):
+def lv_solution_text(p: Params) -> str:
     q = np.asarray(p["q"])
     flip = " Since $q_0 < 0$, use $-q$ (the same rotation) first." if q[0] < 0 else ""
     v = lv_solution(p)
@@ -223,7 +230,7 @@ def lv_solution_text(p):
             f"$\\theta = {num(np.linalg.norm(v))}$ ($= {deg(np.linalg.norm(v))}$), so $\\boldsymbol\\theta = {vec(v)}$.")
 
 
-def lv_mistakes(p):
+def lv_mistakes(p: Params) -> list[Mistake]:
     q = np.asarray(p["q"])
     v = lv_solution(p)
     long_way = 2 * math.atan2(np.linalg.norm(q[1:]), q[0]) * q[1:] / np.linalg.norm(q[1:])
