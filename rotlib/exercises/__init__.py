@@ -19,6 +19,7 @@ import json
 import os
 
 from . import registry
+from .answer_data import plain_answer
 from .checker import CheckResult, check_spec
 from .registry import BANK, CHAPTERS, VARIANTS, get, params_of, spec_of
 from . import bank_rotation_matrices, bank_euler_angles, bank_gimbal_lock, bank_complex_numbers  # noqa: F401  (register)
@@ -130,13 +131,14 @@ def _answer_json(answer):
 
 
 def _record(exercise_id, seed, answer) -> dict:
-    entry = {"id": exercise_id, "seed": seed, **_answer_json(answer)}
+    entry = {"id": exercise_id, "seed": seed, **_answer_json(answer), "answer": plain_answer(answer)}
     _submissions.append(entry)
     return entry
 
 
 def submissions() -> list[dict]:
-    """Every ``check`` call of this session: id, seed, the answer (JSON) and the verdict."""
+    """Every ``check`` call of this session: id, seed, the answer (JSON ``value``, and ``answer``: the plain
+    form that the grader reads, answer_data.py) and the verdict."""
     return [dict(s) for s in _submissions]
 
 
