@@ -21,6 +21,7 @@ from typing import Any
 
 from . import registry
 from ._typing import Answer, Params, Spec
+from .answer_data import plain_answer
 from .checker import CheckResult, check_spec
 from .registry import BANK, CHAPTERS, VARIANTS, get, params_of, spec_of
 from . import bank_rotation_matrices, bank_euler_angles, bank_gimbal_lock, bank_complex_numbers  # noqa: F401  (register)
@@ -134,13 +135,14 @@ def _answer_json(answer: Any) -> dict[str, Any]:
 
 
 def _record(exercise_id: str, seed: int, answer: Any) -> dict[str, Any]:
-    entry = {"id": exercise_id, "seed": seed, **_answer_json(answer)}
+    entry = {"id": exercise_id, "seed": seed, **_answer_json(answer), "answer": plain_answer(answer)}
     _submissions.append(entry)
     return entry
 
 
 def submissions() -> list[dict[str, Any]]:
-    """Every ``check`` call of this session: id, seed, the answer (JSON) and the verdict."""
+    """Every ``check`` call of this session: id, seed, the answer (JSON ``value``, and ``answer``: the plain
+    form that the grader reads, answer_data.py) and the verdict."""
     return [dict(s) for s in _submissions]
 
 
