@@ -9,7 +9,6 @@
   const SVG_NS = "http://www.w3.org/2000/svg";
   const registry = new Map();
   const reducedMotion = () => window.matchMedia && window.matchMedia("(prefers-reduced-motion: reduce)").matches;
-  let serial = 0;
 
   function el(tag, attrs = {}, ...children) {
     const node = document.createElement(tag);
@@ -378,6 +377,5 @@
     performance.mark(`explorable-ready:${box.id}`);
   }
 
-  window.RotlibExplorables = { register: (name, spec) => registry.set(name, spec), mount, addStyle, fmt, deg, el, svgEl, reducedMotion,
-    nextSerial: () => ++serial };
+  window.RotlibExplorables = { register: (name, spec) => registry.set(name, spec), mount, addStyle, fmt, deg, el, svgEl, reducedMotion };
 })();
