@@ -161,7 +161,8 @@ def cases_for(exercise_id, seed, rng):
         cases.append((matrix_rows(solution), True, None, "rows separated by ';'"))
     if spec["kind"] == "angle":
         cases.append((f"{math.degrees(solution):.4f}°", True, None, "degree sign"))
-    cases += [(text(v, 9), ok, None, why) for v, ok, why in noise_cases(spec, solution, rng)]
+    noise_digits = 12 if spec.get("exact") else 9  # an exact answer's tolerance is 1e-9: 9 decimals would round past it
+    cases += [(text(v, noise_digits), ok, None, why) for v, ok, why in noise_cases(spec, solution, rng)]
     cases += [(t, False, h, why) for t, h, why in mistake_inputs(spec, solution)]
     if seed == 0:
         cases += [(t, False, h, "hostile") for t, h in HOSTILE]
