@@ -83,15 +83,17 @@
   }
 
   function cleanSearchSnippets() {
-    if (!window.Search || typeof window.Search.htmlToText !== "function" || window.Search.rotlibClean) { return; }
-    var original = window.Search.htmlToText;
-    window.Search.htmlToText = function (htmlString, anchor) {
+    // Sphinx declares `const Search` (a global binding, not a property of window).
+    var search = typeof Search !== "undefined" ? Search : null;  // eslint-disable-line no-undef
+    if (!search || typeof search.htmlToText !== "function" || search.rotlibClean) { return; }
+    var original = search.htmlToText;
+    search.htmlToText = function (htmlString, anchor) {
       var doc = new DOMParser().parseFromString(htmlString, "text/html");
       doc.querySelectorAll(".math").forEach(function (math) { math.replaceWith(doc.createTextNode("[formula]")); });
       doc.querySelectorAll(".rotlib-variant-data, .rotlib-code-bar").forEach(function (node) { node.remove(); });
       return original.call(this, doc.documentElement.outerHTML, anchor);
     };
-    window.Search.rotlibClean = true;
+    search.rotlibClean = true;
   }
 
   function init() {

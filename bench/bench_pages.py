@@ -148,14 +148,32 @@ def measure(browser, url: str, base: str) -> dict:
             "first_s": first_ms / 1000, "all_s": all_ms / 1000, "math": math, "outside": outside}
 
 
-def measure_throttled(browser, url: str, base: str) -> float:
-    """DOMContentLoaded (s) of one cold load at 10 Mbit/s, 40 ms latency (Chromium network emulation)."""
+def measure_throttled(browser, url: str, base: str, attempts: int = 3) -> float:
+    """DOMContentLoaded (s) of one cold load at 10 Mbit/s, 40 ms latency (Chromium network emulation).
+
+    On this shared machine an emulated load now and then stalls for good: such a load is tried again."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    for attempt in range(attempts):
+        try:
+            return throttled_load(browser, url)
+        except PlaywrightTimeout:
+            if attempt == attempts - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def throttled_load(browser, url: str) -> float:
     context = browser.new_context(viewport=VIEWPORT)  # no request routing: it defeats the emulation
     page = context.new_page()
     session = context.new_cdp_session(page)
     session.send("Network.enable")
     session.send("Network.emulateNetworkConditions", THROTTLE)
-    page.goto(url, wait_until="domcontentloaded", timeout=60000)
+    try:
+        page.goto(url, wait_until="domcontentloaded", timeout=60000)
+    except Exception:
+        context.close()
+        raise
     dcl = page.evaluate("() => performance.getEntriesByType('navigation')[0].domContentLoadedEventEnd")
     context.close()
     return dcl / 1000
