@@ -476,15 +476,20 @@ def complete_redirect_page(page: Path, title: str) -> None:
 
 
 def compress_figures(site: Path) -> None:
-    """The chapters' PNG figures as 256-colour palette PNGs (about a quarter of the bytes; matplotlib's flat
-    colours and anti-aliasing survive). Done once per file: a palette image is left as it is."""
+    """The chapters' PNG figures as 256-colour palette PNGs (a fifth to a third of the bytes; matplotlib's
+    flat colours, thin dark lines and anti-aliasing survive: opaque figures are quantized by maximum
+    coverage, which keeps the darkest ink). Done once per file: a palette image is left as it is."""
     from PIL import Image
 
     for path in sorted((site / "_images").glob("*.png")):
         with Image.open(path) as image:
             if image.mode == "P":
                 continue
-            palette = image.convert("RGBA").quantize(256, method=Image.Quantize.FASTOCTREE)
+            rgba = image.convert("RGBA")
+            if rgba.getextrema()[3][0] == 255:  # opaque
+                palette = rgba.convert("RGB").quantize(256, method=Image.Quantize.MAXCOVERAGE)
+            else:
+                palette = rgba.quantize(256, method=Image.Quantize.FASTOCTREE)
         palette.save(path, "PNG", optimize=True)
 
 
