@@ -363,7 +363,7 @@ def smallest_text_px(fig: Figure, dpi: float | None = None) -> float | None:
     Output: ``smallest_text_px(fig) == 12.5`` (9 pt = 9/72 inch = 12.5 px).
     """
     fig.canvas.draw()  # tick labels exist only once the figure is laid out
-    sizes = [text.get_fontsize() for text in fig.findobj(matplotlib.text.Text)
+    sizes = [float(text.get_fontsize()) for text in fig.findobj(matplotlib.text.Text)
              if text.get_visible() and text.get_text().strip() and text.figure is fig]
     if not sizes:
         return None
@@ -409,6 +409,6 @@ def finish(fig: Figure) -> Figure:
     if _ipython_kernel() is not None:
         from IPython.display import Image, display
 
-        display(Image(data=figure_png(fig), format="png"))
+        display(Image(data=figure_png(fig), format="png"))  # type: ignore[no-untyped-call]
         plt.close(fig)
     return fig

@@ -71,25 +71,25 @@ register(Exercise(
 
 # -- locked or not: a yes/no question -----------------------------------------------------------------
 
-def locked_params(rng, seed):
+def locked_params(rng: np.random.Generator, seed: int) -> Params:
     """Seed 0: a tilted gimbal that is not locked; other seeds locked or (sometimes) not, as lock_params."""
     if seed == 0:
         return {"angles": [math.radians(40), math.radians(25), math.radians(10)]}
     return lock_params(rng, seed)
 
 
-def locked_statement(p):
+def locked_statement(p: Params) -> str:
     return (f"A gimbal reports the orientation {given_matrix(p)} for Z-Y-X Euler angles "
             "($R = R_z(\\alpha) R_y(\\beta) R_x(\\gamma)$). Is the gimbal locked, that is, are its first and "
             "third axes aligned?")
 
 
-def locked_solution(p) -> int:
+def locked_solution(p: Params) -> int:
     """1 (yes) when cos(beta) = 0, i.e. |r31| = 1; 0 (no) otherwise."""
     return int(abs(abs(lock_matrix(p)[2, 0]) - 1) < 1e-9)
 
 
-def locked_solution_text(p):
+def locked_solution_text(p: Params) -> str:
     r31 = lock_matrix(p)[2, 0]
     if locked_solution(p):
         return (f"$r_{{31}} = -\\sin\\beta = {num(r31)}$, so $\\cos\\beta = 0$: **yes**, the gimbal is locked "
@@ -98,7 +98,7 @@ def locked_solution_text(p):
             "the gimbal is not locked.")
 
 
-def locked_mistakes(p):
+def locked_mistakes(p: Params) -> list[Mistake]:
     r31 = lock_matrix(p)[2, 0]
     if locked_solution(p):
         return [d.mistake("lock-condition", f"It is locked: r31 = -sin β = {r31:.5g}, so cos β = 0 and the first and "

@@ -13,9 +13,9 @@ from numpy.typing import ArrayLike
 
 from ._typing import Mistake
 
-HINTS = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
-         "unnormalized", "sign", "combination", "shortest-path", "squared", "norm", "translation", "frame",
-         "lock-condition")
+HINTS: tuple[str, ...] = ("transpose", "order", "intrinsic-extrinsic", "degrees", "xyzw", "half-angle", "conjugate",
+                          "unnormalized", "sign", "combination", "shortest-path", "squared", "norm", "translation",
+                          "frame", "lock-condition")
 HINTS += ("reflection", "approximation", "weights")  # chapters/averaging.md
 
 
