@@ -29,20 +29,7 @@ VERIFICATION_LINE = re.compile(r"^\s*assert\b|\bverify\.against\(|\.assert_close
 HIDDEN_INPUT_TAGS = {"remove-cell", "remove-input", "hide-input", "hide-cell"}
 REMOVED_TAGS = {"remove-cell", "remove-input"}
 
-# Chapters whose reading pass is done on another branch: xfail here until it is merged (then drop this).
-OTHER_BRANCH = {stem: "read1" for stem in ("intro", "conventions", "rotation_matrices", "euler_angles",
-                                           "gimbal_lock", "complex_numbers")}
-
-
-def stems_with_marks() -> list:
-    return [pytest.param(stem, marks=pytest.mark.xfail(
-                reason=f"{stem}: code visibility is done on branch {OTHER_BRANCH[stem]}; passes once merged",
-                strict=False))
-            if stem in OTHER_BRANCH else stem
-            for stem in chapter_stems()]
-
-
-STEMS = stems_with_marks()
+STEMS = chapter_stems()
 
 
 def code_cells(stem: str) -> list:
