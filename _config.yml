@@ -64,7 +64,7 @@ sphinx:
     # The Reference part (_ext/rotlib_api.py): signatures with the type hints as written (ArrayLike, NDArray[...]).
     autodoc_typehints: signature
     autodoc_typehints_format: short
-    autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray}
+    autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray, Sampler: Sampler}
     autodoc_member_order: bysource
     # MathJax is self-hosted: _ext/rotlib_book.py copies it into <site>/_static/mathjax after the build
     # (it is kept out of _static/ because Jupyter Book adds every .js file there to every page).

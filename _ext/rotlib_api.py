@@ -339,7 +339,7 @@ def conversion_page(srcdir: Path, equations: dict[str, Equation]) -> str:
     rows = [["From \\\\ to"] + [REPRESENTATIONS[k] for k in keys]]
     rows += [[f"**{REPRESENTATIONS[src]}**"] + [cell(src, dst) for dst in keys] for src in keys]
     table = [".. list-table:: Conversions between representations (row: from, column: to)",
-             "   :header-rows: 1", "   :stub-columns: 1", "   :class: rotlib-conversions", ""]
+             "   :header-rows: 1", "   :stub-columns: 1", "   :class: rotlib-conversions full-width", ""]
     for row in rows:
         table.append(f"   * - {row[0]}")
         table += [f"     - {entry}" for entry in row[1:]]
@@ -376,9 +376,19 @@ def generate_pages(app: Sphinx, config: Any) -> None:
     write_if_changed(srcdir / f"{CONVERSIONS_DOC}.rst", conversion_page(srcdir, equations))
 
 
+def skip_type_aliases(app: Sphinx, what: str, name: str, obj: Any, skip: bool, options: Any) -> bool | None:
+    """Type aliases (``Sampler = Callable[...]``) are named in the signatures, not documented as data."""
+    import typing
+
+    if what == "module" and typing.get_origin(obj) is not None:
+        return True
+    return None
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
     app.setup_extension("sphinx.ext.autodoc")
     app.connect("config-inited", generate_pages, priority=400)  # before sphinx-external-toc reads _toc.yml (900)
     app.connect("autodoc-process-docstring", process_docstring)
+    app.connect("autodoc-skip-member", skip_type_aliases)
     env_version = int(hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8], 16)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": env_version}

@@ -68,7 +68,7 @@ PRINT_CSS = """
   pre { white-space: pre-wrap !important; overflow-wrap: break-word !important; word-break: normal !important; }
   .highlight pre { font-size: 0.82em; }
   .pst-scrollable-table-container { overflow: visible !important; }  /* a wide table is not clipped on paper */
-  table.rotlib-conversions { font-size: 0.7em; table-layout: fixed; width: 100%; }
+  table.rotlib-conversions { font-size: 0.7em; table-layout: fixed; width: 100% !important; max-width: 100% !important; }
   table.rotlib-conversions code, table.rotlib-conversions code span { white-space: normal !important;
                                                                        overflow-wrap: anywhere !important; }
 
@@ -392,16 +392,16 @@ def write_outline(stamped: Path, layout: Layout, info: dict, pdf: Path) -> None:
 
     writer = PdfWriter(clone_from=PdfReader(str(stamped)))
     writer._root_object.pop("/Outlines", None)  # noqa: SLF001 - pypdf has no public call to drop an outline
-    writer.add_outline_item("Contents", 1)
+    writer.add_outline_item(title="Contents", page_number=1)
     part = chapter = None
     for heading in layout.headings:
         if heading.level == "part":
-            part = writer.add_outline_item(heading.title, heading.page - 1)
+            part = writer.add_outline_item(title=heading.title, page_number=heading.page - 1)
             chapter = None
         elif heading.level == "chapter":
-            chapter = writer.add_outline_item(heading.title, heading.page - 1, parent=part)
+            chapter = writer.add_outline_item(title=heading.title, page_number=heading.page - 1, parent=part)
         elif heading.level == "section" and chapter is not None:
-            writer.add_outline_item(heading.title, heading.page - 1, parent=chapter)
+            writer.add_outline_item(title=heading.title, page_number=heading.page - 1, parent=chapter)
     writer.page_mode = "/UseOutlines"
     writer.add_metadata({"/Title": f"{info['title']}: {info['subtitle']}", "/Author": info["author"],
                          "/Subject": "An interactive textbook on 3D rotations, printed"})
