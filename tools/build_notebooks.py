@@ -410,6 +410,9 @@ def build_wheel(target_dir: Path) -> Path:
         if subprocess.run(command + ["--no-build-isolation"], capture_output=True).returncode != 0:
             subprocess.run(command, check=True, capture_output=True)
         target_dir.mkdir(parents=True, exist_ok=True)
+        for stale in target_dir.glob("rotlib-*.whl"):  # the wheel of an earlier version: the site serves one
+            if stale.name != name:
+                stale.unlink()
         shutil.copy2(Path(tmp) / "dist" / name, target_dir / name)
     return target_dir / name
 
