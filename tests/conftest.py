@@ -176,6 +176,6 @@ def browser_context(chromium, site_url):
 def copy_project(destination: Path, extra_ignore: tuple[str, ...] = ()) -> Path:
     """A copy of the project sources (no builds, no venv) for tests that build a modified book."""
     ignore = shutil.ignore_patterns(".git", ".venv", "_build", ".jupyter_cache", "__pycache__", ".pytest_cache",
-                                    ".hypothesis", "*.egg-info", *extra_ignore)
+                                    ".mypy_cache", ".hypothesis", "*.egg-info", *extra_ignore)
     shutil.copytree(ROOT, destination, ignore=ignore)
     return destination
