@@ -238,7 +238,8 @@ def function_rst(lines: list[str], equations: dict[str, Equation], where: str) -
         end = blocks[index + 1].start() if index + 1 < len(blocks) else len(text)
         content = text[block.end():end].strip()
         note = block["note"].strip()
-        label = block["name"] + ((" " if note[0].isalnum() or note[0] == "(" else "") + escape_inline(note) if note else "")
+        separator = " " if note[:1].isalnum() or note[:1] == "(" else ""  # "Method, accurate ..." keeps its comma
+        label = block["name"] + (separator + escape_inline(note) if note else "")
         if block["name"] == "Formula":
             out += [f"**{label}**", ""] + literal_block(content)
         else:
@@ -348,7 +349,8 @@ def conversion_page(srcdir: Path, equations: dict[str, Equation]) -> str:
             ".. |br| raw:: html\n\n   <br>\n\n"
             "Each cell names the rotlib function that converts the row's representation into the column's, linked to "
             "its reference entry, and the chapter (and equation) that derives it. Where rotlib has no direct "
-            "function the cell shows a route in two steps, and a dash where there is none. Conventions: radians, active rotations, quaternions "
+            "function the cell shows a route in two steps, and a dash where there is none. Conventions: radians, "
+            "active rotations, quaternions "
             "scalar-first ``[w, x, y, z]``, Euler sequences as strings (uppercase intrinsic, lowercase extrinsic, "
             "as in scipy); a rotation vector is the unit axis times the angle.\n\n"
             + "\n".join(table) + "\n\n"

@@ -301,7 +301,9 @@ def assign_pages(headings: list[Heading], outline: list[tuple[str, int]]) -> Non
 
 
 def print_pages(page, pdf: Path, outline: bool) -> None:
-    page.pdf(path=str(pdf), format=PAGE_FORMAT, print_background=True, display_header_footer=False, outline=outline, tagged=outline,
+    # Chromium writes the outline only into a tagged PDF
+    page.pdf(path=str(pdf), format=PAGE_FORMAT, print_background=True, display_header_footer=False, outline=outline,
+             tagged=outline,
              margin={side: f"{mm}mm" for side, mm in MARGIN_MM.items()})
 
 
