@@ -65,7 +65,7 @@ sphinx:
     # The Reference part (_ext/rotlib_api.py): signatures with the type hints as written (ArrayLike, NDArray[...]).
     autodoc_typehints: signature
     autodoc_typehints_format: short
-    autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray}
+    autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray, Sampler: Sampler}
     autodoc_member_order: bysource
     # MathJax 3 is self-hosted: _ext/rotlib_book.py copies the components below (not the 1.3 MB "-full"
     # bundle) into <site>/_static/mathjax after the build (kept out of _static/ because Jupyter Book adds
