@@ -51,7 +51,8 @@ def print_to_pdf(page_file: Path, pdf: Path) -> int:
 
             page.route("**/*", route)
             page.emulate_media(media="print", color_scheme="light")
-            page.goto(f"{base}/{page_file.name}", wait_until="load")
+            # the whole book in one page: on a loaded machine its load event can take over a minute
+            page.goto(f"{base}/{page_file.name}", wait_until="load", timeout=240000)
             page.add_style_tag(content=PRINT_CSS)
             wait_for_math(page, timeout_ms=120000)
             untypeset = page.evaluate("() => [...document.querySelectorAll('.math')]"
