@@ -206,7 +206,7 @@ def wa_mistakes(p):
 
 
 register(Exercise(
-    id="av-wahba", chapter="averaging", title="Attitude from two sets of directions (Wahba's problem)",
+    id="av-wahba", chapter="averaging", title="Attitude from two sets of directions, with weights",
     skill="fit a rotation", kind="rotation_matrix", shape=(3, 3), params=wa_params, statement=wa_statement,
     solution=wa_solution, solution_text=wa_solution_text, mistakes=wa_mistakes))
 
