@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 import rotlib as rl
 
 from . import diagnostics as d
+from ._typing import Answer, Mistake, Params
 from .bank_axis_angle import random_direction
 from .registry import Exercise, register
 from .text import deg, mat, num, quat, row
@@ -16,18 +18,19 @@ from .text import deg, mat, num, quat, row
 QUAT_TOL = 2e-3  # the rotation_quat tolerance (answers.DEFAULTS): a mistake must differ by more
 
 
-def quat_differs(p, q, tol: float = 5 * QUAT_TOL) -> bool:
-    p, q = np.asarray(p, float), np.asarray(q, float)
-    return min(np.abs(p - q).max(), np.abs(p + q).max()) > tol
+def quat_differs(p: ArrayLike, q: ArrayLike, tol: float = 5 * QUAT_TOL) -> bool:
+    a, b = np.asarray(p, float), np.asarray(q, float)
+    return bool(min(np.abs(a - b).max(), np.abs(a + b).max()) > tol)
 
 
-def svd_polar(M):
+def svd_polar(M: ArrayLike) -> NDArray[np.float64]:
     """U V^T: orthogonal, but a reflection when det M < 0 (the nearest rotation without the det fix)."""
     U, _, Vt = np.linalg.svd(np.asarray(M, float))
-    return U @ Vt
+    polar: NDArray[np.float64] = U @ Vt
+    return polar
 
 
-def gram_schmidt(M):
+def gram_schmidt(M: ArrayLike) -> NDArray[np.float64]:
     """The columns of M orthonormalized in order (with the third made right-handed)."""
     M = np.asarray(M, float)
     x = M[:, 0] / np.linalg.norm(M[:, 0])
@@ -38,7 +41,7 @@ def gram_schmidt(M):
 
 # -- the mean of quaternions with mixed signs ----------------------------------------------------------
 
-def qm_params(rng, seed):
+def qm_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:  # 10, 30 and 110 degrees about z, the middle one given as -q
         quats = [rl.axis_angle_to_quat([0, 0, 1], math.radians(a)) * s for a, s in ((10, 1), (30, -1), (110, 1))]
         return {"quats": [q.tolist() for q in quats]}
@@ -54,7 +57,7 @@ def qm_params(rng, seed):
             return p
 
 
-def qm_statement(p):
+def qm_statement(p: Params) -> str:
     listed = ", ".join(f"$q_{k + 1} = {quat(q)}$" for k, q in enumerate(p["quats"]))
     return (f"Three measurements of one orientation arrive as the quaternions {listed} (signs as the sensor gave "
             "them). Give their mean rotation: the unit quaternion $\\bar q$ that maximizes "
@@ -62,18 +65,19 @@ def qm_statement(p):
             "equal weights).")
 
 
-def qm_solution(p):
+def qm_solution(p: Params) -> Answer:
     return rl.rotation_mean(p["quats"])
 
 
-def aligned_average(p):
+def aligned_average(p: Params) -> NDArray[np.float64]:
     quats = np.asarray(p["quats"], float)
     aligned = quats * np.where(quats @ quats[0] < 0, -1.0, 1.0)[:, None]
     mean = aligned.mean(axis=0)
-    return mean / np.linalg.norm(mean)
+    unit: NDArray[np.float64] = mean / np.linalg.norm(mean)
+    return unit
 
 
-def qm_solution_text(p):
+def qm_solution_text(p: Params) -> str:
     quats = np.asarray(p["quats"], float)
     M = sum(np.outer(q, q) for q in quats)
     return ("$q$ and $-q$ are the same rotation and $q q^{\\mathsf T} = (-q)(-q)^{\\mathsf T}$, so the signs do not "
@@ -81,7 +85,7 @@ def qm_solution_text(p):
             f"eigenvalue is $\\bar q = {quat(qm_solution(p))}$ (rotlib: `rotation_mean(quats)`).")
 
 
-def qm_mistakes(p):
+def qm_mistakes(p: Params) -> list[Mistake]:
     quats = np.asarray(p["quats"], float)
     naive = quats.mean(axis=0)
     mistakes = []
@@ -107,7 +111,7 @@ register(Exercise(
 
 # -- the nearest rotation to a reflected measurement ----------------------------------------------------
 
-def nr_params(rng, seed):
+def nr_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"M": [[0.9, -0.4, 0.1], [0.3, 0.8, 0.2], [0.1, 0.3, -0.9]]}
     while True:
@@ -120,17 +124,17 @@ def nr_params(rng, seed):
             return {"M": M.tolist()}
 
 
-def nr_statement(p):
+def nr_statement(p: Params) -> str:
     return (f"A calibration produced the matrix $M = {mat(p['M'])}$, which should have been a rotation. "
             "Find the rotation matrix $R$ nearest to $M$ in the Frobenius norm (minimize "
             "$\\lVert R - M\\rVert_F$ over rotations, $\\det R = +1$).")
 
 
-def nr_solution(p):
+def nr_solution(p: Params) -> Answer:
     return rl.nearest_rotation(p["M"])
 
 
-def nr_solution_text(p):
+def nr_solution_text(p: Params) -> str:
     M = np.asarray(p["M"], float)
     return (f"$\\det M = {num(np.linalg.det(M))} < 0$. With the SVD $M = U S V^{{\\mathsf T}}$, $U V^{{\\mathsf T}}$ has "
             "$\\det = -1$: a reflection. The nearest rotation flips the direction of the smallest singular value: "
@@ -138,7 +142,7 @@ def nr_solution_text(p):
             f"{mat(nr_solution(p))}$ (rotlib: `nearest_rotation(M)`).")
 
 
-def nr_mistakes(p):
+def nr_mistakes(p: Params) -> list[Mistake]:
     R = nr_solution(p)
     return [d.mistake("reflection", "That is U Vᵀ, which has determinant -1 here (det M < 0): flip the column of "
                                     "the smallest singular value, R = U diag(1, 1, det(U Vᵀ)) Vᵀ.", svd_polar(p["M"])),
@@ -155,7 +159,7 @@ register(Exercise(
 
 # -- Wahba's problem with weights, and its residual ----------------------------------------------------
 
-def wa_params(rng, seed):
+def wa_params(rng: np.random.Generator, seed: int) -> Params:
     if seed == 0:
         return {"b": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
                 "a": [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.1], [0.1, 0.0, 1.0]], "w": [1.0, 1.0, 4.0]}
@@ -172,22 +176,22 @@ def wa_params(rng, seed):
             return p
 
 
-def wa_vectors(p):
+def wa_vectors(p: Params) -> str:
     return ", ".join(f"$a_{k + 1} = {row(a)}$ with $b_{k + 1} = {row(b)}$ (weight ${num(w)}$)"
                      for k, (a, b, w) in enumerate(zip(p["a"], p["b"], p["w"])))
 
 
-def wa_statement(p):
+def wa_statement(p: Params) -> str:
     return ("A star tracker measures three directions $b_k$ in the body frame $\\{B\\}$; a catalogue gives the same "
             f"directions $a_k$ in the inertial frame $\\{{A\\}}$: {wa_vectors(p)}. Find the rotation "
             "$R = {}^A\\mathbf R_B$ minimizing $\\sum_k w_k \\lVert a_k - R\\, b_k\\rVert^2$.")
 
 
-def wa_solution(p):
+def wa_solution(p: Params) -> Answer:
     return rl.align_vectors(p["a"], p["b"], p["w"])[0]
 
 
-def wa_solution_text(p):
+def wa_solution_text(p: Params) -> str:
     a, b, w = (np.asarray(p[k], float) for k in ("a", "b", "w"))
     B = (w[:, None] * a).T @ b
     return (f"The attitude profile matrix is $B = \\sum_k w_k a_k b_k^{{\\mathsf T}} = {mat(B, 3)}$, and the best "
@@ -195,7 +199,7 @@ def wa_solution_text(p):
             f"{mat(wa_solution(p))}$ (rotlib: `align_vectors(a, b, w)[0]`).")
 
 
-def wa_mistakes(p):
+def wa_mistakes(p: Params) -> list[Mistake]:
     R = wa_solution(p)
     unweighted = rl.align_vectors(p["a"], p["b"])[0]
     mistakes = [d.transpose(R, "Your rotation maps a to b; the convention is a ≈ R b (R = A_R_B takes body "
@@ -211,24 +215,24 @@ register(Exercise(
     solution=wa_solution, solution_text=wa_solution_text, mistakes=wa_mistakes))
 
 
-def rms_statement(p):
+def rms_statement(p: Params) -> str:
     return (f"For the data {wa_vectors(p)}, and the best rotation $R$ (the minimizer of "
             "$J(R) = \\sum_k w_k \\lVert a_k - R\\, b_k\\rVert^2$), give the weighted RMS residual "
             "$\\sqrt{J(R) / \\sum_k w_k}$.")
 
 
-def rms_solution(p):
+def rms_solution(p: Params) -> Answer:
     return float(rl.align_vectors(p["a"], p["b"], p["w"])[1])
 
 
-def rms_solution_text(p):
+def rms_solution_text(p: Params) -> str:
     rms = rms_solution(p)
     total = sum(p["w"])
     return (f"With $R$ from `align_vectors`, $J(R) = {num(rms * rms * total)}$ and $\\sum_k w_k = {num(total)}$, "
             f"so the RMS residual is $\\sqrt{{J / \\sum w}} = {num(rms)}$ (rotlib: `align_vectors(a, b, w)[1]`).")
 
 
-def rms_mistakes(p):
+def rms_mistakes(p: Params) -> list[Mistake]:
     rms, total = rms_solution(p), sum(p["w"])
     unweighted_rms = float(rl.align_vectors(p["a"], p["b"])[1])
     return [d.mistake("norm", "That is √J, the root of the weighted sum (scipy's rssd): divide J by Σ w_k first.",
@@ -246,29 +250,29 @@ register(Exercise(
 
 # -- the rotation angle of a uniformly random rotation -----------------------------------------------------
 
-def ua_params(rng, seed):
+def ua_params(rng: np.random.Generator, seed: int) -> Params:
     return {"angle": math.radians(90 if seed == 0 else int(rng.integers(2, 17)) * 10)}
 
 
-def ua_statement(p):
+def ua_statement(p: Params) -> str:
     return ("A rotation is drawn uniformly at random (for example as $g / \\lVert g\\rVert$ for a 4-vector $g$ of "
             "independent standard normal numbers). What is the probability that its rotation angle is at most "
             f"${deg(p['angle'])}$?")
 
 
-def ua_solution(p):
+def ua_solution(p: Params) -> Answer:
     theta = p["angle"]
     return (theta - math.sin(theta)) / math.pi
 
 
-def ua_solution_text(p):
+def ua_solution_text(p: Params) -> str:
     theta = p["angle"]
     return ("The angle of a uniform rotation has the density $(1 - \\cos\\theta)/\\pi$ on $[0, \\pi]$, so "
             f"$P(\\theta \\le \\theta_0) = (\\theta_0 - \\sin\\theta_0)/\\pi = ({num(theta)} - {num(math.sin(theta))})/\\pi "
             f"= {num(ua_solution(p))}$. Small angles are rare: there are few rotations near the identity.")
 
 
-def ua_mistakes(p):
+def ua_mistakes(p: Params) -> list[Mistake]:
     theta = p["angle"]
     return [d.mistake("approximation", "The angle is not uniform on [0, π]: its density is (1 - cos θ)/π, so "
                                        "integrate that.", theta / math.pi),
