@@ -485,19 +485,23 @@ def complete_redirect_page(page: Path, title: str) -> None:
 def compress_figures(site: Path) -> None:
     """The chapters' PNG figures as 256-colour palette PNGs (a fifth to a third of the bytes; matplotlib's
     flat colours, thin dark lines and anti-aliasing survive: opaque figures are quantized by maximum
-    coverage, which keeps the darkest ink). Done once per file: a palette image is left as it is."""
-    from PIL import Image
+    coverage, which keeps the darkest ink). Done once per file: a palette image is left as it is. The PNG's
+    text chunks stay (rotlib.plot records the figure's smallest text size there for the phone test)."""
+    from PIL import Image, PngImagePlugin
 
     for path in sorted((site / "_images").glob("*.png")):
         with Image.open(path) as image:
             if image.mode == "P":
                 continue
+            text_chunks = PngImagePlugin.PngInfo()
+            for key, value in image.text.items():
+                text_chunks.add_text(key, value)
             rgba = image.convert("RGBA")
             if rgba.getextrema()[3][0] == 255:  # opaque
                 palette = rgba.convert("RGB").quantize(256, method=Image.Quantize.MAXCOVERAGE)
             else:
                 palette = rgba.quantize(256, method=Image.Quantize.FASTOCTREE)
-        palette.save(path, "PNG", optimize=True)
+        palette.save(path, "PNG", optimize=True, pnginfo=text_chunks)
 
 
 def lighten_site(app, exception):
