@@ -111,7 +111,7 @@ def build_site(root: pathlib.Path) -> pathlib.Path:
     for module in source.glob("*.py"):
         shutil.copyfile(module, package / module.name)
     shutil.copyfile(source / "exercises" / "sandbox_bank.py", package / "exercises" / "__init__.py")
-    for name in ("answer_data.py", "parsing.py"):
+    for name in ("answer_data.py", "parsing.py", "_typing.py"):  # none of them holds an answer
         shutil.copyfile(source / "exercises" / name, package / "exercises" / name)
     for path in [*package.rglob("*"), package, package.parent]:
         path.chmod(0o555 if path.is_dir() else 0o444)

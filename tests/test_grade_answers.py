@@ -74,6 +74,11 @@ def test_every_answer_type_is_regraded_identically(exercise_id, seed):
         expression = sympy.sympify(solution.replace("^", "**"), locals=symbols)  # the test's own trusted text
         honest = [("text", solution), ("sympy-expression", expression), ("sympy-expanded", sympy.expand(expression))]
         wrong = [("sympy-wrong", expression + 1), ("list", [1.0]), ("none", None), ("number", 2.0)]
+    elif spec["kind"] == "yesno":  # 1 = yes, 0 = no; True/False and the words are answers here
+        word, opposite = ("yes", "no") if solution == 1 else ("no", "yes")
+        honest = numeric_forms(solution) + [("word", word), ("bool", bool(solution)), ("true-false", str(bool(solution)))]
+        wrong = [("opposite-word", opposite), ("opposite-bool", not solution), ("opposite-number", 1 - solution),
+                 ("two", 2), ("none", None), ("text", "maybe"), ("list", [solution]), ("object", object())]
     else:
         honest, wrong = numeric_forms(solution), wrong_forms(solution)
     for name, answer in honest:

@@ -128,6 +128,8 @@ def read_yes_no(node: Plain) -> tuple[float, str]:
     Accepted: yes/no, true/false (any case), the numbers 1 and 0, Python's True and False. Text other than
     yes/no and Python's True/False get a note (numbers given as Python numbers do not: that form is deliberate)."""
     kind = node["t"]
+    if kind == "array" and node.get("size") == 1 and "v" in node:  # np.array(1), np.int64(0): a number
+        node, kind = {"t": "real", "type": node["type"], "v": float(np.ravel(node["v"])[0])}, "real"
     if kind == "bool":
         value = 1.0 if node["v"] else 0.0
         return value, f" ({bool(node['v'])} was read as {yes_no_word(value)}.)"
