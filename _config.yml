@@ -67,6 +67,8 @@ sphinx:
     autodoc_typehints_format: short
     autodoc_type_aliases: {ArrayLike: ArrayLike, NDArray: NDArray, FloatArray: FloatArray, Sampler: Sampler}
     autodoc_member_order: bysource
+    # No general index page: the Reference part and the search are the ways in (the index page was too wide for a phone).
+    html_use_index: false
     # MathJax 3 is self-hosted: _ext/rotlib_book.py copies the components below (not the 1.3 MB "-full"
     # bundle) into <site>/_static/mathjax after the build (kept out of _static/ because Jupyter Book adds
     # every .js file there to every page). Other TeX packages load on demand ([tex]/autoload).

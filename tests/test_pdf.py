@@ -272,33 +272,33 @@ def test_footers_number_the_pages_and_headers_name_the_chapter(built_pdf, pages)
     assert checked > 40
 
 
-def plain_print(book_html: Path, pdf: Path) -> int:
-    """Chromium's own print of the printed page (what Ctrl+P gives): A4, its default margins."""
-    from conftest import launch, serve, wait_for_math
-    from playwright.sync_api import sync_playwright
+def plain_print(browser, book_html: Path, pdf: Path) -> int:
+    """Chromium's own print of the printed page (what Ctrl+P gives): A4, its default margins.
+
+    ``browser`` is the session's Chromium (one playwright per test session: a second sync playwright in the
+    same thread refuses to start)."""
+    from conftest import serve, wait_for_math
 
     server, base = serve(book_html.parent)
+    page = browser.new_page()
     try:
-        with sync_playwright() as playwright:
-            browser = launch(playwright)
-            page = browser.new_page()
-            page.set_default_timeout(300_000)
-            page.emulate_media(media="print", color_scheme="light")
-            page.goto(f"{base}/{book_html.name}", wait_until="load")
-            wait_for_math(page, timeout_ms=300_000)
-            page.pdf(path=str(pdf), format="A4", print_background=True)
-            browser.close()
+        page.set_default_timeout(300_000)
+        page.emulate_media(media="print", color_scheme="light")
+        page.goto(f"{base}/{book_html.name}", wait_until="load")
+        wait_for_math(page, timeout_ms=300_000)
+        page.pdf(path=str(pdf), format="A4", print_background=True)
     finally:
+        page.close()
         server.shutdown()
         server.server_close()
     return len(page_texts(pdf))
 
 
-def test_page_count_close_to_the_printed_html(built_pdf, built_book, pages, tmp_path):
+def test_page_count_close_to_the_printed_html(built_pdf, built_book, pages, tmp_path, chromium):
     book_html = built_book.output / "_build" / "singlehtml" / "book.html"
     if not book_html.is_file():
         pytest.skip("the printed HTML is not kept next to this site")
-    plain = plain_print(book_html, tmp_path / "plain.pdf")
+    plain = plain_print(chromium, book_html, tmp_path / "plain.pdf")
     print(f"the book: {len(pages)} pages; the printed HTML: {plain} pages")
     assert abs(len(pages) - plain) <= 0.10 * plain, f"the book has {len(pages)} pages, the printed HTML {plain}"
 
@@ -348,7 +348,8 @@ def test_code_comments_wrap_between_words(built_book, pdf_text):
     if not book_html.is_file():
         pytest.skip("the printed HTML is not kept next to this site")
     words = {w for comment in visible_code_comments(book_html.read_text()) for w in re.findall(r"[A-Za-z]{7,}", comment)}
-    assert len(words) > 30
+    # the chapters show little code (checks and figure code are collapsed and not printed): a few comments remain
+    assert len(words) >= 5, words
     squashed = pdf_text.replace("-", "")
     broken = sorted(w for w in words if w not in squashed)
     assert broken == [], f"words of code comments broken across lines in the PDF: {broken[:10]}"

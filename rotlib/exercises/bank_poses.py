@@ -244,7 +244,7 @@ def dir_solution(p: Params) -> Answer:
 
 
 def dir_solution_text(p: Params) -> str:
-    return ("A velocity is a direction (a difference of two points): in homogeneous form $[\\mathbf v; 0]$, so the "
+    return ("A velocity is a direction, not a position: in homogeneous form $[\\mathbf v; 0]$, so the "
             "translation drops out and only the rotation acts: "
             f"${{}}^A\\mathbf v = {{}}^A\\mathbf R_B\\,{{}}^B\\mathbf v = {vec(dir_solution(p))}$.")
 
