@@ -136,7 +136,8 @@ def chapter_pages(site: Path) -> list[str]:
     import yaml
 
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    files = [toc["root"]] + [c["file"] for part in toc.get("parts", []) for c in part.get("chapters", [])]
+    files = [toc["root"]] + [c["file"] for part in toc.get("parts", []) for c in part.get("chapters", [])
+                             if "file" in c]  # the Reference part also has a glob entry
     stems = [Path(name).name for name in files]
     return [s for s in stems if (site / "chapters" / f"{s}.html").is_file()]
 
