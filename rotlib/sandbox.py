@@ -116,15 +116,16 @@ def sandbox_argv(command: list[str], read_only: list[tuple[str, str]], uid: int,
             argv += ["--symlink", os.readlink(name), name]
         elif os.path.isdir(name):
             argv += ["--ro-bind", name, name]
-    made: set[str] = set()
+    # the private /tmp first: binds of paths under /tmp (a checkout or venv there) go on top of it, not under it
+    argv += ["--proc", "/proc", "--dev", "/dev", "--perms", "01777", "--size", str(tmp_mb << 20), "--tmpfs", "/tmp"]
+    made: set[str] = {"/tmp"}
     for source, target in read_only:
         for parent in _parents(target):
             if parent not in made and not any(parent == d or parent.startswith(d + "/") for d in SYSTEM_DIRS):
                 argv += ["--perms", "0755", "--dir", parent]
                 made.add(parent)
         argv += ["--ro-bind", source, target]
-    argv += ["--proc", "/proc", "--dev", "/dev", "--perms", "01777", "--size", str(tmp_mb << 20), "--tmpfs", "/tmp",
-             "--chdir", workdir]
+    argv += ["--chdir", workdir]
     for key, value in (env or {}).items():
         argv += ["--setenv", key, value]
     argv += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID", "--",

@@ -112,3 +112,18 @@ def test_tree_rss_counts_children():
     finally:
         child.kill()
         child.wait()
+
+
+@needs_sandbox
+def test_read_only_binds_under_tmp_are_visible(tmp_path):
+    """A checkout or venv under /tmp (a CI clone, pytest's tmp_path) is bound on top of the private /tmp."""
+    shared = tmp_path / "grader-code"
+    shared.mkdir()
+    (shared / "note.txt").write_text("visible")
+    shared.chmod(0o755)
+    tmp_path.chmod(0o755)
+    code = "import sys, os; os.write(int(sys.argv[1]), open(sys.argv[2]).read().encode())"
+    binds = PYTHON_BINDS + [(str(shared), str(shared))]
+    outcome = sandbox.run(python(code, "{report_fd}", str(shared / "note.txt")), binds, LIMITS, {})
+    assert outcome.returncode == 0, outcome.output_tail
+    assert outcome.report == b"visible"
