@@ -136,8 +136,10 @@ class RotlibExercises(SphinxDirective):
         seeds = list(bank.variants(exercise_id)) or [0]
         box = nodes.container(classes=["rotlib-exercise"], ids=[f"exercise-{exercise_id}"])
         title_nodes, _ = self.parse_inline(bank.title(exercise_id))
-        box += nodes.paragraph("", "", nodes.strong("", f"Exercise {number}: ", *title_nodes),
-                               classes=["rotlib-exercise-title"])
+        title = nodes.paragraph("", "", nodes.strong("", f"Exercise {number}: ", *title_nodes),
+                                classes=["rotlib-exercise-title"])
+        if not printing():
+            box += title
         for index, seed in enumerate(seeds):
             variant = nodes.container(classes=["rotlib-variant"] + ([OTHER_VARIANT, "rotlib-hidden"] if index else []))
             spec = nodes.container(classes=[INTERACTIVE])  # the reference answer loads on demand: not printed
@@ -145,7 +147,14 @@ class RotlibExercises(SphinxDirective):
             answers_of(self.env).setdefault(self.env.docname, {})[answer_key(exercise_id, seed)] = \
                 bank.web_spec(exercise_id, seed)
             variant += spec
-            variant += self.parse_text_to_nodes(bank.statement(exercise_id, seed))
+            statement = self.parse_text_to_nodes(bank.statement(exercise_id, seed))
+            if printing() and index == 0 and statement:
+                # on paper the title and the statement's first block are one unbreakable head (print CSS)
+                head = nodes.container(classes=["rotlib-exercise-head"])
+                head += title
+                head += statement[0]
+                statement = [head, *statement[1:]]
+            variant += statement
             solution = nodes.container(classes=[SOLUTION])
             solution += raw_html('<details class="rotlib-solution"><summary>Show solution</summary>'
                                  '<div class="rotlib-solution-body">')

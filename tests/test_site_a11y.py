@@ -120,10 +120,11 @@ def test_formulas_are_not_tab_stops(browser_context, site_url):
     presses, seen = tab_until(page, "input.rotlib-answer")
     on_math = [s for s in seen if s.startswith("MATH")]
     assert on_math == [], f"formulas took the focus: {on_math[:5]}"
-    # every other stop is a control or a block that scrolls (links, buttons, toggles, a wide code block): the
-    # count grows with the sidebar's chapters, never with the formulas
-    controls = ("a", "button", "summary", "input", "select", "textarea", "pre", "div.rotlib-scroll")
-    assert all(stop.split(".")[0] in controls or stop in controls for stop in seen), seen
+    # every other stop is a control or a block that scrolls (links, buttons, toggles, a wide code block, the
+    # explorable's figure that arrow keys turn): the count grows with the sidebar's chapters, never with formulas
+    controls = ("a", "button", "summary", "input", "select", "textarea", "pre", "div.rotlib-scroll", "svg")
+    odd = [stop for stop in seen if stop.split(".")[0] not in controls and stop not in controls]
+    assert odd == [], odd
     assert presses < 191 - 122 + 20, f"{presses} Tabs to the first answer box: {seen}"
     assert record.problems() == [], record.problems()
 

@@ -64,7 +64,7 @@ PRINT_CSS = """
   .bd-main .bd-content table { break-inside: auto !important; }  /* the theme keeps whole tables together */
   /* an exercise may continue on the next page, but never leaves its title behind (nor a theorem or a note) */
   .rotlib-exercise, .admonition, div.proof, div.theorem { break-inside: auto !important; }
-  .rotlib-exercise-title + .rotlib-variant { break-before: avoid; break-inside: avoid; }  /* statement with its title */
+  .rotlib-exercise-head { break-inside: avoid; }  /* an exercise's title with the first block of its statement */
   /* long code lines wrap at spaces; a word is split only when it is longer than the whole line */
   pre { white-space: pre-wrap !important; overflow-wrap: break-word !important; word-break: normal !important; }
   .highlight pre { font-size: 0.82em; }
