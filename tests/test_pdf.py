@@ -368,9 +368,10 @@ def test_exercise_titles_stay_with_their_statements(pages):
             assert on, f"{exercise_id}: {heading!r} not found"
             first = (fragments(bank.statement(exercise_id, 0), 12) or [""])[0]
             words = [w for w in re.findall(r"[A-Za-z]{4,}", first)][:3]
+            # on the title's page (the text layer's order within a page follows the drawing, not the reading:
+            # a statement below its title may come first in it)
             text = normalize(pages[on[0]])
-            after = text[text.find(title[:20]):] if title[:20] in text else text
-            assert all(w in after for w in words), (f"{exercise_id}: its title is on page {on[0] + 1} but its statement "
-                                                    f"({first[:40]!r}) is not")
+            assert all(w in text for w in words), (f"{exercise_id}: its title is on page {on[0] + 1} but its statement "
+                                                   f"({first[:40]!r}) is not")
             checked += 1
     assert checked >= 20
