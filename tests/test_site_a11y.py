@@ -120,12 +120,12 @@ def test_formulas_are_not_tab_stops(browser_context, site_url):
     presses, seen = tab_until(page, "input.rotlib-answer")
     on_math = [s for s in seen if s.startswith("MATH")]
     assert on_math == [], f"formulas took the focus: {on_math[:5]}"
-    # every other stop is a control or a block that scrolls (links, buttons, toggles, a wide code block, the
-    # explorable's figure that arrow keys turn): the count grows with the sidebar's chapters, never with formulas
+    # every stop is a control or a block that scrolls (links, buttons, toggles, a wide code block, the
+    # explorable's figure and its sliders): how many there are depends on the sidebar and on whether the
+    # explorable has loaded yet, not on the formulas
     controls = ("a", "button", "summary", "input", "select", "textarea", "pre", "div.rotlib-scroll", "svg")
     odd = [stop for stop in seen if stop.split(".")[0] not in controls and stop not in controls]
-    assert odd == [], odd
-    assert presses < 191 - 122 + 20, f"{presses} Tabs to the first answer box: {seen}"
+    assert odd == [], f"{presses} Tabs to the first answer box; not controls: {odd}"
     assert record.problems() == [], record.problems()
 
 
