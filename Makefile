@@ -17,7 +17,7 @@ $(STAMP): requirements.txt pyproject.toml
 
 # Build the static site into _build/html (executes every chapter, warnings are errors),
 # then the whole-book PDF that the start page links (_build/html/_downloads/book.pdf).
-book: venv browser-deps
+book: venv browser-deps node-deps
 	$(PY) tools/build_book.py
 	$(PY) tools/build_pdf.py
 
@@ -29,7 +29,8 @@ browser-deps:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BROWSER_DEBS) >/dev/null; \
 	  else echo "the browser and PDF steps need Debian's packages: sudo apt-get install $(BROWSER_DEBS)"; fi; }
 
-# axe-core for the accessibility tests, exactly as pinned in package-lock.json (node_modules/ stays out of git).
+# Node.js renders the book's math at build time (tools/render_math.js); axe-core for the accessibility tests,
+# exactly as pinned in package-lock.json (node_modules/ stays out of git).
 NODE_STAMP := node_modules/.package-lock.json
 node-deps: $(NODE_STAMP)
 

@@ -69,21 +69,14 @@ sphinx:
     autodoc_member_order: bysource
     # No general index page: the Reference part and the search are the ways in (the index page was too wide for a phone).
     html_use_index: false
-    # MathJax 3 is self-hosted: _ext/rotlib_book.py copies the components below (not the 1.3 MB "-full"
-    # bundle) into <site>/_static/mathjax after the build (kept out of _static/ because Jupyter Book adds
-    # every .js file there to every page). Other TeX packages load on demand ([tex]/autoload).
-    # _static/rotlib-math.js typesets the first screen first, then the rest in batches; the printable
-    # build typesets everything at startup (see _ext/rotlib_book.py). No ui/menu: formulas are not Tab stops.
+    # Math is rendered when the site is built (_ext/static_math.py with tools/render_math.js: MathJax 3 under
+    # node, CHTML plus a MathML copy for screen readers): pages carry no TeX engine, only one shared stylesheet
+    # and MathJax's fonts, self-hosted. Sphinx still writes its MathJax <script> (mathjax_path); the build
+    # replaces it with those links. The tex options below are the renderer's (every TeX package is loaded).
     mathjax_path: mathjax/startup.js
     mathjax3_config:
-      loader:
-        load: ["input/tex-base", "[tex]/ams", "[tex]/boldsymbol", "[tex]/newcommand", "[tex]/autoload",
-               "[tex]/require", "output/chtml", "a11y/assistive-mml"]
       tex:
-        packages: {"[+]": ["ams", "boldsymbol", "newcommand", "autoload", "require"]}
         tags: ams
-      startup:
-        typeset: false
     html_css_files: ["rotlib-book.css"]
     nb_execution_raise_on_error: true
     nb_merge_streams: true

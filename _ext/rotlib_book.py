@@ -7,7 +7,7 @@
   tools/build_notebooks.py), the start page also the zip of all notebooks, the rotlib wheel and the PDF.
 - Launch buttons (Colab/Binder, only when ``repository.url`` is set) open ``notebooks/<stem>.ipynb`` of the
   repository (the clean notebooks) instead of the chapter's ``.md``: see docs/launch_buttons.md.
-- Self-hosted MathJax: copied into ``<site>/_static/mathjax`` when the build finishes.
+- Math rendered when the build finishes (_ext/static_math.py): pages carry MathJax's output, no TeX engine.
 
 Set the environment variable ``ROTLIB_BOOK_PRINT=1`` for the printable build (tools/build_pdf.py): the
 exercises then show their statement (first variant) only, no answer box and no solution.
@@ -28,6 +28,8 @@ from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 from sphinx.util.osutil import relative_uri
 
+import static_math  # _ext/ is on the path (sys.path in _config.yml)
+
 LOGGER = logging.getLogger(__name__)
 
 CHAPTER_PREFIX = "chapters/"
@@ -36,12 +38,6 @@ ZIP_PATH = "_downloads/notebooks.zip"
 PDF_PATH = "_downloads/book.pdf"
 ROOT = Path(__file__).resolve().parents[1]
 REPO_NOTEBOOK_DIR = "notebooks"  # where launch buttons look for the clean notebooks in the repository
-
-# The pieces of MathJax 3 (es5 build) the book loads (see mathjax3_config in _config.yml): the startup
-# component, the TeX input (every extension, so that [tex]/autoload finds what a formula asks for), the
-# CHTML output with its fonts, and the MathML copy for assistive technology.
-MATHJAX_PARTS = ["startup.js", "core.js", "input/tex-base.js", "input/tex/extensions", "output/chtml.js",
-                 "output/chtml/fonts/tex.js", "output/chtml/fonts/woff-v2", "a11y/assistive-mml.js"]
 
 SELF_ASSESSMENT_NOTE = (
     "These exercises are for self-assessment: your answer is checked in your browser, nothing is sent "
@@ -319,43 +315,6 @@ def launch_url(url: str, pagename: str, stem: str) -> str:
 
 
 # ---------------------------------------------------------------------------------------------------------
-# Self-hosted MathJax
-
-
-def mathjax_source() -> Path:
-    import mathjax  # PyPI package django-static-mathjax: MathJax 3 as static files
-
-    source = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
-    if not (source / "startup.js").is_file():
-        raise FileNotFoundError(f"MathJax not found at {source}: is django-static-mathjax installed (make venv)?")
-    return source
-
-
-def install_mathjax(site: Path) -> None:
-    """Copy MathJax into ``<site>/_static/mathjax`` (once per source) so that no page needs the network."""
-    source = mathjax_source()
-    target = site / "_static" / "mathjax"
-    stamp = target / ".source"
-    identity = "\n".join([str(source), *MATHJAX_PARTS])
-    if stamp.is_file() and stamp.read_text() == identity:
-        return
-    shutil.rmtree(target, ignore_errors=True)
-    for part in MATHJAX_PARTS:
-        src, dst = source / part, target / part
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        if src.is_dir():
-            shutil.copytree(src, dst)
-        else:
-            shutil.copy2(src, dst)
-    stamp.write_text(identity)
-
-
-def copy_mathjax(app, exception):
-    if exception is None and app.builder.format == "html":
-        install_mathjax(Path(app.outdir))
-
-
-# ---------------------------------------------------------------------------------------------------------
 # Lighter pages: the written HTML is post-processed when the build finishes (the theme's templates are
 # not ours to edit). Icons become inline SVG (no 1.5 MB fontawesome.js, no 150 KB icon font), the search
 # scripts and index load on the search page only, controls get names that match what they show.
@@ -410,29 +369,6 @@ def inline_icon(match: re.Match) -> str:
             f'viewBox="0 0 {width} {height}"><path fill="currentColor" d="{path}"/></svg>')
 
 
-MATHJAX_STARTUP = re.compile(r'<script defer="defer" src="([^"]*_static/mathjax/)startup\.js[^"]*"></script>')
-# Fonts nearly every formula needs: fetched with the scripts instead of after the first typesetting pass.
-MATHJAX_FONTS = ["MathJax_Zero", "MathJax_Main-Regular", "MathJax_Math-Italic"]
-
-
-def mathjax_component_path(component: str) -> str:
-    """Loader name ("[tex]/ams", "output/chtml") -> file under _static/mathjax."""
-    return component.replace("[tex]/", "input/tex/extensions/") + ".js"
-
-
-def preload_mathjax(text: str, components: list[str]) -> str:
-    """Let the browser fetch MathJax's components and main fonts at once, not one dependency after another."""
-    match = MATHJAX_STARTUP.search(text)
-    if match is None or 'rel="preload" as="script" href="' + match.group(1) in text:
-        return text
-    root = match.group(1)
-    files = ["core.js", *(mathjax_component_path(c) for c in components), "output/chtml/fonts/tex.js"]
-    links = "".join(f'\n<link rel="preload" as="script" href="{root}{name}" />' for name in dict.fromkeys(files))
-    links += "".join(f'\n<link rel="preload" as="font" type="font/woff" crossorigin="anonymous" '
-                     f'href="{root}output/chtml/fonts/woff-v2/{font}.woff" />' for font in MATHJAX_FONTS)
-    return text[:match.end()] + links + text[match.end():]
-
-
 # Font Awesome's 1400 ".fa-name:before{content:...}" rules in the theme's CSS: the icons are inline SVG now.
 FONTAWESOME_ICON_RULE = re.compile(r'(?:\.fa-[a-z0-9-]+:before,?)+\{content:"[^"]*"\}')
 
@@ -446,9 +382,8 @@ def drop_icon_font_rules(site: Path) -> None:
             css.write_text(lighter, encoding="utf-8")
 
 
-def lighten_page(text: str, search_page: bool, mathjax_components: list[str] = ()) -> str:
+def lighten_page(text: str, search_page: bool) -> str:
     text = FONTAWESOME_SCRIPT.sub("", text)
-    text = preload_mathjax(text, list(mathjax_components))
     if not search_page:
         text = SEARCH_SCRIPTS.sub("", text)
     text = ICON.sub(inline_icon, text)
@@ -517,7 +452,6 @@ def lighten_site(app, exception):
     if exception is not None or app.builder.format != "html":
         return
     site = Path(app.outdir)
-    components = list(((app.config.mathjax3_config or {}).get("loader") or {}).get("load", []))
     drop_icon_font_rules(site)
     for name in THEME_TEMPLATES:
         (site / name).unlink(missing_ok=True)
@@ -525,13 +459,16 @@ def lighten_site(app, exception):
     complete_redirect_page(site / "index.html", app.config.html_title or app.config.project)
     if app.builder.name == "html":  # the printable build (singlehtml) keeps its figures as drawn
         compress_figures(site)
-    for page in site.rglob("*.html"):
-        if "_static" in page.relative_to(site).parts:
-            continue
-        text = page.read_text(encoding="utf-8")
-        lighter = lighten_page(text, search_page=page == site / "search.html", mathjax_components=components)
-        if lighter != text:
-            page.write_text(lighter, encoding="utf-8")
+    pages = {}
+    for page in sorted(site.rglob("*.html")):
+        if "_static" not in page.relative_to(site).parts:
+            pages[page] = page.read_text(encoding="utf-8")
+    lighter = {page: lighten_page(text, search_page=page == site / "search.html") for page, text in pages.items()}
+    tex_options = dict((app.config.mathjax3_config or {}).get("tex") or {})
+    record = Path(app.doctreedir) / f"rotlib-math-{app.builder.name}.json"
+    for page, text in static_math.render_site_math(lighter, site, tex_options, record).items():
+        if text != pages[page]:
+            page.write_text(text, encoding="utf-8")
 
 
 def share_html_visitors(app):
@@ -547,23 +484,12 @@ def share_html_visitors(app):
             own.setdefault(node, visitors)
 
 
-def typeset_everything_for_print(app):
-    """The printable build typesets all math during MathJax's startup (no progressive typesetting)."""
-    if not printing():
-        return
-    config = dict(app.config.mathjax3_config or {})
-    config["startup"] = {**config.get("startup", {}), "typeset": True}
-    app.config.mathjax3_config = config
-
-
 def setup(app):
     app.connect("builder-inited", share_html_visitors)
-    app.connect("builder-inited", typeset_everything_for_print)
     app.add_directive("rotlib-exercises", RotlibExercises)
     app.connect("doctree-resolved", add_download_links)
     app.connect("doctree-resolved", strip_for_print)
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
-    app.connect("build-finished", copy_mathjax)
     app.connect("build-finished", lighten_site)
     app.connect("build-finished", write_answers)
     app.connect("env-purge-doc", purge_answers)

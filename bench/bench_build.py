@@ -1,7 +1,7 @@
 """Build time of the book: a clean build (dependencies installed, no caches) and a rebuild after editing
 one chapter, on a throw-away copy of the project (the work tree is never touched).
 
-Clean = `tools/build_book.py` into an empty output dir (every chapter executed, MathJax copied, notebooks,
+Clean = `tools/build_book.py` into an empty output dir (every chapter executed, math rendered, notebooks,
 zip and wheel made). Rebuilds: after a prose edit of one chapter (Sphinx re-reads it, jupyter-cache reuses
 its outputs) and after a code edit (that chapter is executed again). Targets on this 2-core machine:
 clean <= 90 s, one-chapter rebuild <= 15 s.

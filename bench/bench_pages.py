@@ -6,7 +6,8 @@ as a web host would; every other request blocked), on a cold cache:
 - weight: bytes on the wire (gzipped), requests, the heaviest single resource, and whether the search
   index was fetched (it should only be when the reader searches);
 - first-screen math: time from navigation start until every formula whose box starts in the first
-  viewport (1280x800) is typeset (holds an ``mjx-container``), on localhost;
+  viewport (1280x800) is typeset (holds an ``mjx-container``) and drawn with its fonts (the math rendered
+  at build time: when ``rotlibMath.done`` resolves, after ``document.fonts.ready``), on localhost;
 - all math: time until every formula of the page is typeset (forced with ``lazyTypesetAll`` where the site
   typesets lazily, as scrolling through the page would do);
 - DOMContentLoaded with Chromium's network emulation at 10 Mbit/s down and up, 40 ms latency.
@@ -65,9 +66,13 @@ TIMING_SCRIPT = """
     }
     requestAnimationFrame(poll);
   };
-  // MathJax's startup promise (if the page loads MathJax): the first screen only counts once it ran.
+  // The math counts as typeset once it is drawn with its fonts: math rendered at build time, when
+  // rotlibMath.done resolves (MathJax's fonts loaded); math typeset in the page (an older build), once
+  // MathJax's startup promise ran and the formulas hold MathJax's output.
   const wait = setInterval(() => {
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    if (!window.MathJax && window.rotlibMath && window.rotlibMath.done) {
+      clearInterval(wait); window.rotlibMath.done.then(() => { window.__mathDone = performance.now(); });
+    } else if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
       clearInterval(wait); MathJax.startup.promise.then(() => { window.__mathDone = performance.now(); });
     } else if (document.readyState === 'complete' && !document.querySelector('.math')) {
       clearInterval(wait); window.__mathDone = window.__firstAt = window.__allAt = performance.now();

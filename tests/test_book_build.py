@@ -48,24 +48,41 @@ def test_no_page_names_an_outside_resource(built_book):
         assert not re.search(r"url\(\s*[\"']?(?:https?:)?//|@import\s+[\"']?(?:https?:)?//", css.read_text(errors="replace")), css
 
 
-def test_mathjax_is_self_hosted(built_book):
-    """The components _config.yml loads are in the site (not the 1.3 MB -full bundle) and every page with
-    math loads them from there."""
-    import yaml
-
+def test_math_is_rendered_in_the_pages(built_book):
+    """Every formula of every page is MathJax's markup, made at build time (its MathML copy for screen
+    readers included); no page loads a TeX engine; the stylesheet's fonts are in the site."""
+    pages = [path for path in built_book.site.rglob("*.html") if "_static" not in path.parts]
+    rendered = 0
+    for path in pages:
+        text = path.read_text(encoding="utf-8")
+        name = path.relative_to(built_book.site)
+        assert "window.MathJax" not in text and "mathjax/startup.js" not in text, f"{name}: loads MathJax"
+        elements = re.findall(r'<(?:span|div) class="[^"]*\bmath notranslate nohighlight"[^>]*>\s*'
+                              r'(?:<span class="eqno">.*?</span>)?\s*(.{0,40})', text, re.S)
+        left = [start for start in elements if not start.startswith("<mjx-container")]
+        assert left == [], f"{name}: math left as TeX: {left[:3]}"
+        assert text.count("<mjx-assistive-mml") == text.count("<mjx-container"), f"{name}: math without MathML"
+        if elements:
+            assert '_static/mathjax/chtml.css"' in text, f"{name}: math but no math stylesheet"
+        rendered += len(elements)
+    assert rendered > 3000  # the book's ~4000 formulas: the check above is not vacuous
     mathjax = built_book.site / "_static" / "mathjax"
-    config = yaml.safe_load((ROOT / "_config.yml").read_text())["sphinx"]["config"]
-    assert (mathjax / config["mathjax_path"].removeprefix("mathjax/")).is_file()
-    for component in config["mathjax3_config"]["loader"]["load"]:
-        path = component.replace("[tex]/", "input/tex/extensions/") + ".js"
-        assert (mathjax / path).is_file(), f"{component}: not in the site"
-    assert (mathjax / "core.js").stat().st_size > 100_000 and not (mathjax / "tex-chtml-full.js").exists()
-    assert any(mathjax.joinpath("output/chtml/fonts").rglob("*.woff"))
-    for stem in chapter_stems():
-        text = page(built_book, stem)
-        if 'class="math' in text:
-            assert 'src="../_static/mathjax/startup.js' in text, f"{stem}: math but no local MathJax"
-    assert not built_book.site.joinpath("_static/rotlib-book.css").read_text().count("mathjax/")  # sanity
+    css = (mathjax / "chtml.css").read_text()
+    fonts = re.findall(r'url\("([^"]+\.woff)"\)', css)
+    assert fonts and all((mathjax / font).is_file() for font in fonts), fonts
+    assert not any(mathjax.rglob("*.js"))  # no engine, no component
+
+
+def test_rendered_formula_says_what_its_tex_says(built_book):
+    """Independent check of one rendering: the quaternion's definition, as MathML, reads q = w + x i + ..."""
+    text = page(built_book, "quaternions")
+    block = re.search(r'id="equation-eq-quaternion".*?<mjx-assistive-mml[^>]*>(.*?)</mjx-assistive-mml>', text, re.S)
+    assert block, "the equation eq-quaternion is not rendered"
+    mathml = re.sub(r"\s+", "", block.group(1))
+    assert mathml.startswith('<mathxmlns="http://www.w3.org/1998/Math/MathML"display="block"><mi>q</mi><mo>=</mo>'
+                             '<mi>w</mi><mo>+</mo><mi>x</mi>'), mathml[:200]
+    assert "<mo>\u2208</mo>" in mathml, mathml  # ... in
+    assert '<mi mathvariant="double-struck">R</mi>' in block.group(1), mathml  # the reals
 
 
 def answer_data(built_book, stem: str) -> dict:

@@ -92,27 +92,20 @@ def test_phone_width_does_not_scroll_sideways(browser_context, site_url, stem):
 
 
 def test_wide_equation_scrolls_inside_its_box(browser_context, site_url):
-    """A deliberately wide matrix, typeset on a real page at phone width, scrolls in its box, not the page."""
+    """The book's widest formula at phone width (the quaternion product's 4x4 matrices) is wider than the
+    phone: it scrolls in its own box, the page does not, and the box says on which side it continues."""
     context, _ = browser_context(viewport=PHONE, is_mobile=True)
-    page = first_page_with_math(context, site_url)
-    columns = " & ".join(rf"\cos\theta_{{{k}}}" for k in range(40))
-    result = page.evaluate("""async (tex) => {
-        const host = document.querySelector('article') || document.body;
-        const div = document.createElement('div');
-        div.className = 'math notranslate nohighlight';
-        div.textContent = '\\\\[\\\\begin{bmatrix}' + tex + '\\\\end{bmatrix}\\\\]';
-        host.appendChild(div);
-        div.scrollIntoView();
-        await MathJax.typesetPromise([div]);
-        const doc = MathJax.startup.document;
-        if (doc.lazyTypesetAll) { await doc.lazyTypesetAll(); }  // the site typesets lazily
-        const box = div.querySelector('mjx-container');
+    page = open_page(context, chapter_url(site_url, "quaternions"))
+    result = page.evaluate("""() => {
+        const box = document.querySelector('#equation-eq-quat-left-matrix mjx-container[display="true"]');
         return {page: document.documentElement.scrollWidth, inner: box.scrollWidth, outer: box.clientWidth,
-                overflow: getComputedStyle(box).overflowX};
-    }""", columns)
+                overflow: getComputedStyle(box).overflowX, more: box.getAttribute('data-more'),
+                tabindex: box.getAttribute('tabindex')};
+    }""")
     assert result["inner"] > PHONE["width"], result  # the test equation really is wider than the phone
     assert result["page"] <= PHONE["width"] + 1, result
     assert result["overflow"] in ("auto", "scroll") and result["outer"] <= PHONE["width"], result
+    assert result["more"] == "right" and result["tabindex"] == "0", result  # a keyboard can scroll it
 
 
 READABILITY_JS = """async () => {
@@ -335,9 +328,23 @@ def test_download_links_return_files(browser_context, site_url, built_pdf):
     assert record.problems() == [], "\n".join(record.problems())
 
 
-def test_mathjax_is_loaded_from_the_site(browser_context, site_url):
-    context, _ = browser_context()
+def test_math_arrives_rendered_with_its_fonts_from_the_site(browser_context, site_url):
+    """No TeX engine runs in the page: the formulas are MathJax's markup from the build, drawn with MathJax's
+    web fonts, which load from the site (and none fails)."""
+    context, record = browser_context()
+    requested = []
+    context.on("request", lambda request: requested.append(request.url))
     page = first_page_with_math(context, site_url)
-    src = page.evaluate("() => [...document.scripts].map(s => s.src).find(s => s.includes('/mathjax/'))")
-    assert src and src.startswith(site_url + "/_static/mathjax/"), src
-    assert page.evaluate("() => MathJax.version").startswith("3.")
+    state = page.evaluate("""async () => {
+        await document.fonts.ready;
+        const faces = [...document.fonts].filter(f => /^MJX(TEX|ZERO)/.test(f.family));
+        return {engine: typeof window.MathJax,
+                scripts: [...document.scripts].map(s => s.src).filter(s => /mathjax/i.test(s)),
+                loaded: faces.filter(f => f.status === 'loaded').map(f => f.family),
+                failed: faces.filter(f => f.status === 'error').map(f => f.family)};
+    }""")
+    assert state["engine"] == "undefined" and state["scripts"] == [], state
+    assert {"MJXTEX", "MJXTEX-I"} <= set(state["loaded"]) and state["failed"] == [], state
+    fonts = [url for url in requested if url.endswith(".woff")]
+    assert fonts and all(url.startswith(site_url + "/_static/mathjax/woff-v2/") for url in fonts), fonts
+    assert record.problems() == [], "\n".join(record.problems())

@@ -100,22 +100,29 @@ PREPARE_JS = r"""
 (book) => {
   const article = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
   const visible = (el) => !!(el.offsetWidth || el.offsetHeight || el.getClientRects().length);
-  // A heading's text, its math written out from the TeX (40^\circ -> 40°, \theta -> θ).
-  const texOf = new Map();
-  if (window.MathJax && MathJax.startup && MathJax.startup.document) {
-    for (const item of MathJax.startup.document.getMathItemsWithin(document.body)) texOf.set(item.typesetRoot, item.math);
-  }
-  const greek = {alpha: 'α', beta: 'β', gamma: 'γ', delta: 'δ', theta: 'θ', phi: 'φ', psi: 'ψ', omega: 'ω',
-                 Omega: 'Ω', pi: 'π', sigma: 'σ', times: '×', cdot: '·', circ: '°', to: '→', pm: '±'};
-  const plain = (tex) => tex.replace(/\{\}\^([A-Za-z])/g, '$1').replace(/\^\\circ/g, '°')
-    .replace(/\\(alpha|beta|gamma|delta|theta|phi|psi|omega|Omega|pi|sigma|times|cdot|circ|to|pm)\b/g, (m, n) => greek[n])
-    .replace(/\\(mathbf|mathrm|mathit|hat|vec|operatorname)\s*/g, '').replace(/\\[,;:! ]/g, ' ')
-    .replace(/[{}]/g, '').replace(/\s+/g, ' ').trim();
+  // A heading's text, its math written out from the formula's MathML copy (4 \times 4 -> 4×4, S^3 -> S³).
+  const superscript = {'0': '⁰', '1': '¹', '2': '²', '3': '³', '4': '⁴', '5': '⁵', '6': '⁶', '7': '⁷', '8': '⁸',
+                       '9': '⁹', '+': '⁺', '-': '⁻', '\u2212': '⁻', 'T': 'ᵀ', '\u2218': '°'};
+  const mathText = (node) => {
+    if (node.nodeType === Node.TEXT_NODE) return node.textContent;
+    if (node.nodeType !== Node.ELEMENT_NODE) return '';
+    const parts = [...node.children].map(mathText);
+    if (node.tagName.toLowerCase() === 'msup' && parts.length === 2) {
+      const script = [...parts[1]].map(c => superscript[c]);
+      return parts[0] + (script.every(Boolean) ? script.join('') : '^' + parts[1]);
+    }
+    if (!node.children.length) return node.textContent;
+    return parts.join('');
+  };
+  const plain = (container) => {
+    const mml = container.querySelector('mjx-assistive-mml math');
+    return mml ? mathText(mml).replace(/\s+/g, ' ').trim() : '';
+  };
   const text = (el) => {
     const walk = (node) => {
       if (node.nodeType === Node.TEXT_NODE) return node.textContent;
       if (node.nodeType !== Node.ELEMENT_NODE || node.classList.contains('headerlink')) return '';
-      if (node.tagName === 'MJX-CONTAINER') return plain(texOf.get(node) || '');
+      if (node.tagName === 'MJX-CONTAINER') return plain(node);
       return [...node.childNodes].map(walk).join('');
     };
     return walk(el).replace(/\s+/g, ' ').trim();

@@ -10,7 +10,7 @@ from pathlib import Path
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking"]
-MATHJAX_SCRIPT = 'script[src*="_static/mathjax/"]'  # Sphinx adds MathJax only to pages that hold math
+MATH_ELEMENT = ".math"  # Sphinx's class for every formula (inline, display, a notebook's LaTeX output)
 
 
 class QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -34,19 +34,13 @@ def launch(playwright):
 
 
 def wait_for_math(page, timeout_ms: int = 15000, everything: bool = True) -> bool:
-    """Wait until MathJax has typeset the page; False if the page loads no MathJax.
+    """Wait until the page's math is ready to read; False if the page holds no math.
 
-    The site typesets the first screen first and the rest in batches (_static/rotlib-math.js, whose
-    ``rotlibMath.done`` says when all is typeset): with ``everything`` this waits for the rest too (an older
-    build's lazy typesetting, ui/lazy, is forced as scrolling through the page would do)."""
-    if not page.evaluate(f"() => !!document.querySelector('{MATHJAX_SCRIPT}')"):
+    The math arrives rendered (made when the site is built, _ext/static_math.py); _static/rotlib-math.js's
+    ``rotlibMath.done`` resolves once MathJax's fonts are in and wide formulas are marked. ``everything`` is
+    kept for the callers of the time when the page typeset its math itself (it waits for the same)."""
+    if not page.evaluate(f"() => !!document.querySelector('{MATH_ELEMENT}')"):
         return False
-    page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=timeout_ms)
-    page.evaluate("() => MathJax.startup.promise")
-    if everything:
-        page.evaluate("""async () => {
-            if (window.rotlibMath) { await window.rotlibMath.done; }
-            const doc = MathJax.startup.document;
-            if (doc && doc.lazyTypesetAll) { await doc.lazyTypesetAll(); }
-        }""")
+    page.wait_for_function("() => window.rotlibMath && window.rotlibMath.done", timeout=timeout_ms)
+    page.evaluate("() => window.rotlibMath.done")
     return True

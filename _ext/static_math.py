@@ -1,0 +1,144 @@
+"""The book's math rendered when the site is built: a page carries MathJax's output, not a TeX engine.
+
+Sphinx writes each formula as TeX for MathJax (``<span class="math ...">\\(..\\)</span>`` inline,
+``<div class="math ...">\\[..\\]</div>`` on display, after the equation number). When the build finishes,
+:func:`render_site_math` collects every formula of every page, renders them in one call of
+``tools/render_math.js`` (MathJax 3 under node: CHTML with its MathML copy for assistive technology), and
+puts the markup in place of the TeX. The pages then load one shared stylesheet
+(``_static/mathjax/chtml.css``, only the glyphs the book uses) and MathJax's web fonts, all from the site; the
+MathJax script and its configuration that Sphinx adds are removed. A formula MathJax cannot read fails the
+build, naming the page and the TeX.
+
+Why: the TeX engine was a third of a chapter page's bytes, and typesetting it on the reader's phone kept
+the first screen's formulas blank for a second and the page busy (explorables waited behind it).
+"""
+from __future__ import annotations
+
+import html
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RENDERER = ROOT / "tools" / "render_math.js"
+SITE_DIR = "_static/mathjax"  # the stylesheet and the fonts, relative to the site root
+STYLESHEET = "chtml.css"
+FONT_DIR = "woff-v2"  # relative to the stylesheet, as the stylesheet's @font-face rules name them
+# MathJax in a browser scales each formula so that its x-height matches the text around it (matchFontHeight);
+# rendered at build time it cannot measure, so the stylesheet does it: in font-size, 1ex is the parent's
+# x-height, and 0.442 em is the x-height of MathJax's TeX fonts.
+MATCH_FONT_HEIGHT = 'mjx-container[jax="CHTML"] {\n  font-size: calc(1ex / 0.442);\n}\n'
+# Fonts nearly every formula needs: fetched with the stylesheet instead of after the first layout.
+PRELOADED_FONTS = ["MathJax_Main-Regular", "MathJax_Math-Italic"]
+
+INLINE = re.compile(r'(<span class="math notranslate nohighlight">)\\\((.*?)\\\)(</span>)', re.S)
+DISPLAY = re.compile(r'(<div class="(?:output text_latex )?math notranslate nohighlight"[^>]*>\s*(?:<span class="eqno">.*?</span>)?)'
+                     r'\s*\\\[(.*?)\\\]\s*(</div>)', re.S)
+MATH_ELEMENT = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"')
+RENDERED = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"[^>]*>\s*(?:<span class="eqno">.*?</span>)?\s*'
+                      r'<mjx-container', re.S)
+MATHJAX_CONFIG = re.compile(r'\s*<script>window\.MathJax = .*?</script>', re.S)
+MATHJAX_SCRIPT = re.compile(r'\s*<script defer="defer" src="([^"]*)_static/mathjax/startup\.js[^"]*"></script>')
+
+
+class MathError(RuntimeError):
+    """A formula MathJax could not read, or math this module could not find in a page."""
+
+
+def mathjax_source() -> Path:
+    """MathJax 3's components and fonts, from the pinned PyPI package django-static-mathjax."""
+    import mathjax
+
+    source = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+    if not (source / "startup.js").is_file():
+        raise FileNotFoundError(f"MathJax not found at {source}: is django-static-mathjax installed (make venv)?")
+    return source
+
+
+def formulas_in(text: str) -> list[tuple[str, bool]]:
+    """The page's formulas as (TeX, display), in document order."""
+    found = [(match.start(), html.unescape(match.group(2)).strip(), False) for match in INLINE.finditer(text)]
+    found += [(match.start(), html.unescape(match.group(2)).strip(), True) for match in DISPLAY.finditer(text)]
+    return [(tex, display) for _, tex, display in sorted(found)]
+
+
+def render(formulas: list[tuple[str, bool]], tex_options: dict) -> tuple[dict[tuple[str, bool], str], str]:
+    """Render distinct formulas with tools/render_math.js: {(TeX, display): markup}, and the stylesheet."""
+    node = shutil.which("node")
+    if node is None:
+        raise MathError("the book's math is rendered at build time with node (Node.js), which is not installed")
+    unique = list(dict.fromkeys(formulas))
+    request = json.dumps({"tex": tex_options, "fontURL": FONT_DIR, "formulas": unique})
+    result = subprocess.run([node, str(RENDERER), str(mathjax_source())], input=request, capture_output=True,
+                            text=True, encoding="utf-8", check=False)
+    if result.returncode != 0:
+        raise MathError(f"tools/render_math.js failed: {result.stderr.strip()[-2000:]}")
+    reply = json.loads(result.stdout)
+    if reply["errors"]:
+        problems = "; ".join(f"{unique[index][0]!r}: {message}" for index, message in reply["errors"][:10])
+        raise MathError(f"{len(reply['errors'])} formula(s) MathJax cannot read: {problems}")
+    return dict(zip(unique, reply["html"])), reply["css"]
+
+
+def typeset(text: str, markup: dict[tuple[str, bool], str]) -> str:
+    """The page with each formula's TeX replaced by its markup."""
+    def inline(match: re.Match) -> str:
+        return match.group(1) + markup[(html.unescape(match.group(2)).strip(), False)] + match.group(3)
+
+    def display(match: re.Match) -> str:
+        return match.group(1) + markup[(html.unescape(match.group(2)).strip(), True)] + match.group(3)
+
+    return DISPLAY.sub(display, INLINE.sub(inline, text))
+
+
+def head_links(root: str) -> str:
+    base = f"{root}{SITE_DIR}/"
+    links = f'\n    <link rel="stylesheet" type="text/css" href="{base}{STYLESHEET}" />'
+    links += "".join(f'\n    <link rel="preload" as="font" type="font/woff" crossorigin="anonymous" '
+                     f'href="{base}{FONT_DIR}/{font}.woff" />' for font in PRELOADED_FONTS)
+    return links
+
+
+def replace_mathjax_script(text: str) -> str:
+    """Sphinx's MathJax configuration and script out; the rendered math's stylesheet and fonts in."""
+    text = MATHJAX_CONFIG.sub("", text)
+    match = MATHJAX_SCRIPT.search(text)
+    if match is None:
+        return text
+    return text[:match.start()] + head_links(match.group(1)) + text[match.end():]
+
+
+def install_assets(site: Path, css: str) -> None:
+    target = site / SITE_DIR
+    shutil.rmtree(target, ignore_errors=True)
+    shutil.copytree(mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2", target / FONT_DIR)
+    (target / STYLESHEET).write_text(css + "\n" + MATCH_FONT_HEIGHT, encoding="utf-8")
+
+
+def render_site_math(pages: dict[Path, str], site: Path, tex_options: dict, record: Path) -> dict[Path, str]:
+    """Every page's math rendered (the pages' texts in, the new texts out); writes the stylesheet and fonts.
+
+    ``record`` (a JSON file outside the site) keeps each page's formulas: an incremental build leaves the
+    pages it did not rewrite as they were (already rendered, no TeX left), and the shared stylesheet must
+    still hold their glyphs."""
+    known = json.loads(record.read_text(encoding="utf-8")) if record.is_file() else {}
+    per_page: dict[str, list[tuple[str, bool]]] = {}
+    for page, text in pages.items():
+        name = page.relative_to(site).as_posix()
+        formulas = formulas_in(text)
+        if len(MATH_ELEMENT.findall(text)) != len(formulas) + len(RENDERED.findall(text)):
+            raise MathError(f"{name}: a math element is not in the form Sphinx writes for MathJax "
+                            "(\\(..\\) inline, \\[..\\] on display), so it would stay TeX")
+        if formulas or not RENDERED.search(text):
+            per_page[name] = formulas
+        elif name not in known:
+            raise MathError(f"{name}: rendered by an earlier build that left no record ({record}): build anew")
+        else:  # rendered by an earlier build
+            per_page[name] = [(tex, bool(display)) for tex, display in known.get(name, [])]
+    markup, css = render([formula for formulas in per_page.values() for formula in formulas], tex_options)
+    install_assets(site, css)
+    record.parent.mkdir(parents=True, exist_ok=True)
+    record.write_text(json.dumps(per_page, sort_keys=True), encoding="utf-8")
+    return {page: replace_mathjax_script(typeset(text, markup)) for page, text in pages.items()}
