@@ -110,10 +110,52 @@ def replace_mathjax_script(text: str) -> str:
     return text[:match.start()] + head_links(match.group(1)) + text[match.end():]
 
 
+# MathJax_Zero (1.4 KB) comes first in every formula's font list: its metrics set the line boxes, and a cut-down
+# copy moved superscripts by a pixel (measured: screenshots of six chapters, identical with it whole).
+WHOLE_FONT = "MathJax_Zero.woff"
+CSS_CONTENT = re.compile(r'content:\s*"((?:[^"\\]|\\.)*)"')
+CSS_ESCAPE = re.compile(r"\\([0-9A-Fa-f]{1,6}) ?|\\(.)")
+
+
+def characters_drawn(css: str) -> set[int]:
+    """The code points the stylesheet's ``content: "..."`` rules draw: every glyph the book's math shows (CHTML
+    draws each character as the ::before content of an empty mjx-c element, one rule per glyph used)."""
+    drawn: set[int] = set()
+    for literal in CSS_CONTENT.findall(css):
+        text = CSS_ESCAPE.sub(lambda m: chr(int(m.group(1), 16)) if m.group(1) else m.group(2), literal)
+        drawn.update(ord(character) for character in text)
+    return drawn
+
+
+def subset_font(source: Path, target: Path, characters: set[int]) -> None:
+    """``source`` with only the glyphs for ``characters`` (those it has), as WOFF: MathJax's fonts hold every
+    glyph of TeX's, a page draws a few hundred (the AMS font is 40 KB for the book's handful of symbols)."""
+    from fontTools import subset
+
+    options = subset.Options()
+    options.flavor = "woff"
+    options.notdef_outline = True
+    options.name_IDs = ["*"]
+    options.drop_tables += ["FFTM"]  # FontForge's timestamps: fontTools cannot subset them (and warns)
+    font = subset.load_font(str(source), options)
+    subsetter = subset.Subsetter(options)
+    subsetter.populate(unicodes=sorted(characters & set(font.getBestCmap())))
+    subsetter.subset(font)
+    subset.save_font(font, str(target), options)
+
+
 def install_assets(site: Path, css: str) -> None:
+    """The stylesheet and the fonts it names, each cut down to the characters the stylesheet draws."""
     target = site / SITE_DIR
     shutil.rmtree(target, ignore_errors=True)
-    shutil.copytree(mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2", target / FONT_DIR)
+    (target / FONT_DIR).mkdir(parents=True)
+    fonts = mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2"
+    drawn = characters_drawn(css)
+    for name in sorted(set(re.findall(r'url\("' + FONT_DIR + r'/([^"/]+\.woff)"\)', css))):
+        if name == WHOLE_FONT:
+            shutil.copy2(fonts / name, target / FONT_DIR / name)
+        else:
+            subset_font(fonts / name, target / FONT_DIR / name, drawn)
     (target / STYLESHEET).write_text(css + "\n" + MATCH_FONT_HEIGHT, encoding="utf-8")
 
 

@@ -1,10 +1,11 @@
 """The explorables in headless Debian Chromium (offline): time to ready, redraw time, added page weight.
 
 Per explorable, on its chapter page of a built site (served on 127.0.0.1, every other request blocked):
-- *ready*: from the moment the page jumps to the explorable (``scrollIntoView``, cold cache: its bundle is
-  fetched then) until it is drawn and usable (``data-ready``; performance mark ``explorable-ready:<id>``);
-  and, for a reader scrolling with the mouse wheel, from its first pixel entering the viewport. Median over
-  ``--runs`` fresh browser contexts. Target: 100 ms.
+- *ready*: from the explorable's first pixel entering the viewport until it is drawn and usable
+  (``data-ready``; performance mark ``explorable-ready:<id>``), cold cache, for a reader who clicks its
+  section in the Contents sidebar (a link jump), for a jump by script (``scrollIntoView``, no hint before it)
+  and for a reader scrolling with the mouse wheel. Median over ``--runs`` fresh browser contexts.
+  Target: 100 ms.
 - *redraw*: the explorable's redraw (performance marks ``explorable-redraw-start/end:<id>`` around it) for
   100 slider moves (input events on its first range input) and 100 drag moves (pointer moves over its
   figure, by playwright's mouse); median and 95th percentile. Also *to frame*: from the input event to the
@@ -81,18 +82,60 @@ def offline_page(browser, base: str, name: str):
     return context, page
 
 
-def measure_ready(browser, base: str, name: str) -> float:
+READY_JS = """s => {
+    const box = document.querySelector(s), at = (m) => performance.getEntriesByName(m + ':' + box.id)[0].startTime;
+    return {asked: window.__askedAt, visible: window.__visibleAt, start: at('explorable-start'), ready: at('explorable-ready')};
+}"""
+
+# The section link in the page's "Contents" sidebar nearest above the explorable (what a reader clicks).
+CONTENTS_LINK_JS = """s => {
+    const box = document.querySelector(s);
+    for (let section = box.closest('section'); section; section = section.parentElement.closest('section')) {
+        const link = document.querySelector(`.bd-toc a[href="#${section.id}"]`);
+        if (link && link.getClientRects().length) { link.setAttribute('data-bench-link', ''); return true; }
+    }
+    return false;
+}"""
+
+
+def timings(page, selector: str) -> dict:
+    t = page.evaluate(READY_JS, selector)
+    return {"from_asked": t["ready"] - t["asked"], "from_view": max(0.0, t["ready"] - t["visible"]),
+            "loader": t["ready"] - t["start"]}
+
+
+def measure_ready(browser, base: str, name: str) -> dict:
+    """A jump by script (``scrollIntoView``: the page gets no hint of it before it happens)."""
     context, page = offline_page(browser, base, name)
     page.wait_for_timeout(300)
     selector = f'.rotlib-explorable[data-explorable="{name}"]'
-    page.evaluate("s => { window.__scrolledAt = performance.now(); document.querySelector(s).scrollIntoView(); }", selector)
+    page.evaluate(VISIBLE_WATCH_JS, selector)
+    page.evaluate("s => { window.__askedAt = performance.now(); document.querySelector(s).scrollIntoView(); }", selector)
     page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
-    ready, own = page.evaluate("""s => {
-        const id = document.querySelector(s).id, at = (m) => performance.getEntriesByName(m + ':' + id)[0].startTime;
-        return [at('explorable-ready') - window.__scrolledAt, at('explorable-ready') - at('explorable-start')];
-    }""", selector)
+    result = timings(page, selector)
     context.close()
-    return ready, own
+    return result
+
+
+def measure_ready_link(browser, base: str, name: str) -> dict | None:
+    """A reader's jump: the mouse clicks the explorable's section in the "Contents" sidebar."""
+    context, page = offline_page(browser, base, name)
+    page.wait_for_timeout(300)
+    selector = f'.rotlib-explorable[data-explorable="{name}"]'
+    if not page.evaluate(CONTENTS_LINK_JS, selector):
+        context.close()
+        return None
+    page.evaluate(VISIBLE_WATCH_JS, selector)
+    link = page.locator("[data-bench-link]")
+    box = link.bounding_box()
+    page.mouse.move(box["x"] + 4, box["y"] + box["height"] / 2)
+    page.evaluate("() => { window.__askedAt = performance.now(); }")  # the button goes down now
+    page.mouse.down()
+    page.mouse.up()
+    page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
+    result = timings(page, selector)
+    context.close()
+    return result
 
 
 VISIBLE_WATCH_JS = """s => {
@@ -168,11 +211,15 @@ def browser_on(site: Path):
 
 def row(browser, base: str, site: Path, name: str, runs: int) -> dict:
     jumps = [measure_ready(browser, base, name) for _ in range(runs)]
-    ready, own = [j[0] for j in jumps], [j[1] for j in jumps]
+    links = [t for t in (measure_ready_link(browser, base, name) for _ in range(runs)) if t is not None]
     scrolling = [measure_ready_scrolling(browser, base, name) for _ in range(runs)]
     redraw = measure_redraw(browser, base, name)
-    return {"name": name, "page": PAGES[name], "ready_ms": statistics.median(ready), "ready_max": max(ready),
-            "own_ms": statistics.median(own), "scroll_ms": statistics.median(scrolling), "scroll_max": max(scrolling),
+    med = lambda runs_, key: statistics.median(r[key] for r in runs_) if runs_ else float("nan")  # noqa: E731
+    worst = lambda runs_, key: max(r[key] for r in runs_) if runs_ else float("nan")  # noqa: E731
+    return {"name": name, "page": PAGES[name], "ready_ms": med(jumps, "from_view"), "ready_max": worst(jumps, "from_view"),
+            "jump_asked_ms": med(jumps, "from_asked"), "own_ms": med(jumps, "loader"),
+            "link_ms": med(links, "from_view"), "link_max": worst(links, "from_view"),
+            "link_asked_ms": med(links, "from_asked"), "scroll_ms": statistics.median(scrolling), "scroll_max": max(scrolling),
             "slider_med": statistics.median(redraw["slider"]), "slider_p95": percentile(redraw["slider"], 0.95),
             "frame_med": statistics.median(redraw["to_frame"]),
             "drag_med": statistics.median(redraw["drag"]) if redraw["drag"] else float("nan"),
@@ -183,6 +230,7 @@ def row(browser, base: str, site: Path, name: str, runs: int) -> dict:
 def run(site: Path, runs: int) -> list[dict]:
     with browser_on(site) as (browser, base):
         measure_ready(browser, base, "frame")  # warm the browser process
+        measure_ready_link(browser, base, "frame")
         return [row(browser, base, site, name, runs) for name in PAGES]
 
 
@@ -191,33 +239,38 @@ def verdict(ok: bool) -> str:
 
 
 def table(rows: list[dict], runs: int) -> str:
-    lines = [f"Headless Debian Chromium, 1280 px, cold cache, {runs} runs (median and worst). *Ready, jump*: from "
-             "`scrollIntoView()` (the page jumps to the explorable; its bundle is fetched then) until it is drawn and "
-             "usable (`data-ready`); in brackets the part from the loader's start (the intersection callback) to ready: "
-             "fetching the bundle, running it, the first drawing (the rest is the page's own work after a jump, "
-             "mostly MathJax typesetting what came into view). *Ready, scrolling*: a reader scrolls down with the mouse wheel, 150 px a frame; "
-             "time from the explorable's first pixel entering the viewport until it is ready (0: ready before; the "
-             "loader starts 600 px ahead). *Redraw*: the "
+    lines = [f"Headless Debian Chromium, 1280 px, cold cache, {runs} runs (median and worst). *Ready* is the time "
+             "from the explorable's first pixel entering the viewport (an IntersectionObserver of the benchmark) until "
+             "it is drawn and usable (`data-ready`), for three ways of getting there. *Link jump*: the mouse clicks "
+             "the explorable's section in the page's Contents sidebar (in brackets: from the button going down). "
+             "*Script jump*: `scrollIntoView()`, which gives the page no hint beforehand (in brackets: from the call; "
+             "then the loader's own part, from its start to ready: fetching the bundle, running it, the first "
+             "drawing). *Scrolling*: the mouse wheel, 150 px a frame (0: ready before it shows; the loader starts "
+             "600 px ahead). *Redraw*: the "
              f"redraw between performance marks over {MOVES} slider moves and {MOVES} drag moves (median / 95th "
              "percentile). *To frame*: from the slider's input event to the next animation frame (median). *Adds*: the "
              "loader, the bundle (rotmath.js, core.js, stylesheet, the explorable's own code) and its placeholder, "
              f"gzipped (own code alone in brackets). Targets: ready <= {TARGET_READY_MS:.0f} ms, median redraw <= "
              f"{TARGET_REDRAW_MS:.0f} ms, adds <= {TARGET_KB:.0f} KB gzipped.", "",
-             "| explorable | page | ready, jump: median / worst (loader to ready) ms | ready, scrolling: median / worst ms | "
+             "| explorable | page | ready, link jump: median / worst (from click) ms "
+             "| ready, script jump: median / worst (from call; loader) ms | ready, scrolling: median / worst ms | "
              "slider redraw ms, median / p95 | to frame ms | drag redraw ms, median / p95 | KB raw | KB gzipped (own) |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        lines.append(f"| {r['name']} | {r['page']} | {r['ready_ms']:.0f} / {r['ready_max']:.0f} ({r['own_ms']:.0f}) | "
+        lines.append(f"| {r['name']} | {r['page']} | {r['link_ms']:.0f} / {r['link_max']:.0f} ({r['link_asked_ms']:.0f}) | "
+                     f"{r['ready_ms']:.0f} / {r['ready_max']:.0f} ({r['jump_asked_ms']:.0f}; {r['own_ms']:.0f}) | "
                      f"{r['scroll_ms']:.0f} / {r['scroll_max']:.0f} | "
                      f"{r['slider_med']:.2f} / {r['slider_p95']:.2f} | {r['frame_med']:.1f} | "
                      f"{r['drag_med']:.2f} / {r['drag_p95']:.2f} ({r['drags']} moves) | {r['raw_kb']:.0f} | "
                      f"{r['gzip_kb']:.1f} ({r['own_gzip_kb']:.1f}) |")
+    link = max(r["link_ms"] for r in rows)
     ready = max(r["ready_ms"] for r in rows)
     scrolling = max(r["scroll_ms"] for r in rows)
     redraw = max(max(r["slider_med"], r["drag_med"]) for r in rows)
     kb = max(r["gzip_kb"] for r in rows)
-    lines += ["", f"Slowest ready after a jump (median) {ready:.0f} ms: {verdict(ready <= TARGET_READY_MS)} the "
-              f"{TARGET_READY_MS:.0f} ms target (ratio {ready / TARGET_READY_MS:.2f}); slowest ready when scrolled to (median) "
+    lines += ["", f"Slowest ready after a link jump (median) {link:.0f} ms: {verdict(link <= TARGET_READY_MS)} the "
+              f"{TARGET_READY_MS:.0f} ms target (ratio {link / TARGET_READY_MS:.2f}); after a script jump {ready:.0f} ms: "
+              f"{verdict(ready <= TARGET_READY_MS)} it (ratio {ready / TARGET_READY_MS:.2f}); slowest ready when scrolled to (median) "
               f"{scrolling:.0f} ms: {verdict(scrolling <= TARGET_READY_MS)} it; slowest median redraw {redraw:.2f} ms: "
               f"{verdict(redraw <= TARGET_REDRAW_MS)} the {TARGET_REDRAW_MS:.0f} ms target (ratio {redraw / TARGET_REDRAW_MS:.2f}); "
               f"heaviest {kb:.1f} KB gzipped: {verdict(kb <= TARGET_KB)} the {TARGET_KB:.0f} KB target "

@@ -1,7 +1,7 @@
 // Loader of the explorables (added by _ext/explorables.py only to pages that have one). It shows the
 // placeholders, and when one comes within 600 px of the viewport loads its bundle (the stylesheet, the
 // rotation module, the shared drawing code and the explorable's own code) from this directory of the site;
-// nothing before.
+// nothing before (a jump inside the page starts the ones near its target when it is asked for).
 (function () {
   "use strict";
   const script = document.currentScript;
@@ -36,11 +36,40 @@
       });
   }
   for (const box of boxes) { box.hidden = false; }
-  if (!("IntersectionObserver" in window)) { boxes.forEach(start); return; }
-  const observer = new IntersectionObserver((entries) => {
-    for (const entry of entries) {
-      if (entry.isIntersecting) { observer.unobserve(entry.target); start(entry.target); }
-    }
-  }, { rootMargin: "600px 0px" });  // "near": as MathJax's lazy typesetting (lazyMargin)
+  const started = new Set();
+  function startOnce(box) {
+    if (started.has(box)) { return; }
+    started.add(box);
+    if (observer) { observer.unobserve(box); }
+    start(box);
+  }
+  const observer = "IntersectionObserver" in window ? new IntersectionObserver((entries) => {
+    for (const entry of entries) { if (entry.isIntersecting) { startOnce(entry.target); } }
+  }, { rootMargin: "600px 0px" }) : null;  // "near": 600 px ahead, so a scrolling reader never waits
+  if (!observer) { boxes.forEach(startOnce); return; }
   boxes.forEach((box) => observer.observe(box));
+
+  // A jump (a link to a place in this page, the address's #fragment, the back button) lands far from where
+  // the page was: the explorables near its target start as soon as the jump is asked for, one frame before
+  // the observer would see them (on a pointer, already when the button goes down on the link).
+  function nearTarget(hash) {
+    let target = null;
+    try { target = hash && hash.length > 1 ? document.getElementById(decodeURIComponent(hash.slice(1))) : null; }
+    catch (error) { target = null; }  // a malformed %-escape: no target
+    if (!target) { return; }
+    const top = target.getBoundingClientRect().top;
+    for (const box of boxes) {
+      const offset = box.getBoundingClientRect().top - top;
+      if (offset > -600 && offset < window.innerHeight + 600) { startOnce(box); }
+    }
+  }
+  function linkHash(event) {
+    const link = event.target instanceof Element ? event.target.closest("a[href]") : null;
+    if (!link || link.origin !== location.origin || link.pathname !== location.pathname) { return null; }
+    return link.hash;
+  }
+  document.addEventListener("pointerdown", (event) => nearTarget(linkHash(event)), { capture: true, passive: true });
+  document.addEventListener("click", (event) => nearTarget(linkHash(event)), { capture: true, passive: true });
+  window.addEventListener("hashchange", () => nearTarget(location.hash));
+  nearTarget(location.hash);
 })();

@@ -415,3 +415,47 @@ def test_complex_drag_turns_theta_from_the_tip_and_moves_z_elsewhere(browser_con
     assert abs(shown["x"] + 2) < 0.1 and abs(shown["y"] - 3) < 0.1 and abs(shown["theta"] - 120) < 3, shown
     assert_agrees("complex", box, "dragging z")
     assert record.problems() == []
+
+
+VISIBLE_AT_JS = """s => new IntersectionObserver((entries, observer) => {
+    if (entries.some(e => e.isIntersecting)) { window.__visibleAt = performance.now(); observer.disconnect(); }
+}).observe(document.querySelector(s))"""
+
+
+def test_far_explorables_wait_and_a_link_jump_starts_them_before_they_show(browser_context, site_url):
+    """Nothing loads for an explorable far from the viewport; clicking its section in the Contents sidebar
+    starts its loader when the button goes down, before the jump brings it into view."""
+    context, record = browser_context()
+    requests: list[str] = []
+    page = context.new_page()
+    page.on("request", lambda r: requests.append(r.url))
+    page.goto(page_url(site_url, "gimbal"), wait_until="load")
+    page.wait_for_timeout(300)
+    selector = box_selector("gimbal")
+    assert page.evaluate("s => document.querySelector(s).getBoundingClientRect().top", selector) > 3000
+    assert not [url for url in requests if "bundle-" in url], "a far explorable's bundle loaded with the page"
+    section = page.evaluate("s => document.querySelector(s).closest('section').id", selector)
+    link = page.locator(f'.bd-toc a[href="#{section}"]')
+    page.evaluate(VISIBLE_AT_JS, selector)
+    link.click()
+    page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
+    page.wait_for_function("() => window.__visibleAt !== undefined")
+    start, visible = page.evaluate("""s => [performance.getEntriesByName('explorable-start:' +
+        document.querySelector(s).id)[0].startTime, window.__visibleAt]""", selector)
+    assert start <= visible, f"the loader started {start - visible:.0f} ms after the explorable came into view"
+    assert [url for url in requests if "bundle-gimbal.js" in url]
+    assert record.problems() == [], "\n".join(record.problems())
+
+
+def test_an_address_with_a_fragment_starts_the_explorable_there_and_a_bad_one_is_harmless(browser_context, site_url):
+    context, record = browser_context()
+    page = context.new_page()
+    page.goto(page_url(site_url, "slerp"), wait_until="load")
+    section = page.evaluate("s => document.querySelector(s).closest('section').id", box_selector("slerp"))
+    page.goto(page_url(site_url, "slerp") + "#" + section, wait_until="load")
+    page.wait_for_selector(f"{box_selector('slerp')}[data-ready]", timeout=10000)
+    fresh = context.new_page()
+    fresh.goto(page_url(site_url, "slerp") + "#%E0%A4%A", wait_until="load")  # a malformed escape
+    fresh.wait_for_timeout(300)
+    assert fresh.evaluate("s => document.querySelector(s).dataset.ready", box_selector("slerp")) is None
+    assert record.problems() == [], "\n".join(record.problems())

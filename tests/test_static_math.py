@@ -71,6 +71,31 @@ def test_stylesheet_holds_the_glyphs_used_and_its_fonts_exist(tmp_path):
         assert (mathjax / font).is_file(), font
 
 
+def test_fonts_keep_exactly_the_glyphs_the_stylesheet_draws(tmp_path):
+    from fontTools.ttLib import TTFont
+
+    render_pages(tmp_path, {"p.html": page_with(inline(r"\mathbb{R}^3 \ni \boldsymbol{\omega} = \hat{x} \times y"),
+                                                display(r"\left[\begin{matrix}a\\b\\c\\d\end{matrix}\right]"))})
+    mathjax = tmp_path / "site" / "_static" / "mathjax"
+    css = (mathjax / "chtml.css").read_text()
+    drawn = static_math.characters_drawn(css)
+    assert {ord("R"), ord("a"), ord("="), ord("^")} <= drawn  # "^": the glyph of the hat accent
+    source = static_math.mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2"
+    written = sorted((mathjax / "woff-v2").glob("*.woff"))
+    assert {path.name for path in written} >= {"MathJax_Main-Regular.woff", "MathJax_AMS-Regular.woff",
+                                                "MathJax_Size4-Regular.woff", "MathJax_Zero.woff"}
+    for path in written:
+        original = set(TTFont(source / path.name).getBestCmap() or {})
+        kept = set(TTFont(path).getBestCmap() or {})
+        if path.name == static_math.WHOLE_FONT:
+            assert kept == original
+        else:
+            assert kept >= original & drawn, (path.name, (original & drawn) - kept)  # no glyph the math draws is lost
+            # the rest is dropped (a few stay as parts of kept glyphs, such as a space or a composite's base)
+            assert len(kept - drawn) <= 4, (path.name, kept - drawn)
+            assert path.stat().st_size < (source / path.name).stat().st_size, path.name
+
+
 def test_a_formula_mathjax_cannot_read_fails_the_build_naming_it(tmp_path):
     with pytest.raises(static_math.MathError, match=r"\\rotatez.*Undefined control sequence"):
         render_pages(tmp_path, {"p.html": page_with(inline(r"x"), inline(r"\rotatez{x}"))})
