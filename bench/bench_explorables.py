@@ -92,7 +92,10 @@ CONTENTS_LINK_JS = """s => {
     const box = document.querySelector(s);
     for (let section = box.closest('section'); section; section = section.parentElement.closest('section')) {
         const link = document.querySelector(`.bd-toc a[href="#${section.id}"]`);
-        if (link && link.getClientRects().length) { link.setAttribute('data-bench-link', ''); return true; }
+        if (link && link.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})) {
+            link.scrollIntoView({block: 'nearest'});  // the sidebar scrolls, not the page
+            link.setAttribute('data-bench-link', ''); return true;
+        }
     }
     return false;
 }"""
@@ -117,8 +120,19 @@ def measure_ready(browser, base: str, name: str) -> dict:
     return result
 
 
+def wheel_until_visible(page) -> None:
+    """Scroll down with the mouse wheel, 150 px a frame, until the benchmark's observer saw the explorable."""
+    page.mouse.move(640, 450)
+    for _ in range(200):
+        if page.evaluate("() => window.__visibleAt !== undefined"):
+            return
+        page.mouse.wheel(0, 150)
+        page.wait_for_timeout(16)
+
+
 def measure_ready_link(browser, base: str, name: str) -> dict | None:
-    """A reader's jump: the mouse clicks the explorable's section in the "Contents" sidebar."""
+    """A reader's jump: the mouse clicks the explorable's section in the "Contents" sidebar; where the
+    explorable lies more than a screen below the section's start, the reader then scrolls down to it."""
     context, page = offline_page(browser, base, name)
     page.wait_for_timeout(300)
     selector = f'.rotlib-explorable[data-explorable="{name}"]'
@@ -132,6 +146,8 @@ def measure_ready_link(browser, base: str, name: str) -> dict | None:
     page.evaluate("() => { window.__askedAt = performance.now(); }")  # the button goes down now
     page.mouse.down()
     page.mouse.up()
+    page.wait_for_timeout(300)
+    wheel_until_visible(page)
     page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
     result = timings(page, selector)
     context.close()
@@ -156,12 +172,7 @@ def measure_ready_scrolling(browser, base: str, name: str) -> float:
     page.evaluate("y => scrollTo(0, Math.max(0, y))", top)  # start two screens above it
     page.wait_for_timeout(300)
     page.evaluate(VISIBLE_WATCH_JS, selector)
-    page.mouse.move(640, 450)
-    for _ in range(200):
-        if page.evaluate("() => window.__visibleAt !== undefined"):
-            break
-        page.mouse.wheel(0, 150)
-        page.wait_for_timeout(16)
+    wheel_until_visible(page)
     page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
     ready = page.evaluate("s => performance.getEntriesByName('explorable-ready:' + document.querySelector(s).id)[0].startTime"
                           " - window.__visibleAt", selector)
@@ -242,11 +253,12 @@ def table(rows: list[dict], runs: int) -> str:
     lines = [f"Headless Debian Chromium, 1280 px, cold cache, {runs} runs (median and worst). *Ready* is the time "
              "from the explorable's first pixel entering the viewport (an IntersectionObserver of the benchmark) until "
              "it is drawn and usable (`data-ready`), for three ways of getting there. *Link jump*: the mouse clicks "
-             "the explorable's section in the page's Contents sidebar (in brackets: from the button going down). "
+             "the explorable's section in the page's Contents sidebar, then, where the explorable starts more than a screen "
+             "below the section's heading, scrolls down to it with the wheel (in brackets: from the button going down). "
              "*Script jump*: `scrollIntoView()`, which gives the page no hint beforehand (in brackets: from the call; "
              "then the loader's own part, from its start to ready: fetching the bundle, running it, the first "
              "drawing). *Scrolling*: the mouse wheel, 150 px a frame (0: ready before it shows; the loader starts "
-             "600 px ahead). *Redraw*: the "
+             "a screen and a half ahead). *Redraw*: the "
              f"redraw between performance marks over {MOVES} slider moves and {MOVES} drag moves (median / 95th "
              "percentile). *To frame*: from the slider's input event to the next animation frame (median). *Adds*: the "
              "loader, the bundle (rotmath.js, core.js, stylesheet, the explorable's own code) and its placeholder, "

@@ -6,8 +6,8 @@ as a web host would; every other request blocked), on a cold cache:
 - weight: bytes on the wire (gzipped), requests, the heaviest single resource, and whether the search
   index was fetched (it should only be when the reader searches);
 - first-screen math: time from navigation start until every formula whose box starts in the first
-  viewport (1280x800) is typeset (holds an ``mjx-container``) and drawn with its fonts (the math rendered
-  at build time: when ``rotlibMath.done`` resolves, after ``document.fonts.ready``), on localhost;
+  viewport (1280x800) is typeset (holds an ``mjx-container``) and, for math rendered at build time, drawn:
+  every font its glyphs name is loaded (``document.fonts.check``), on localhost;
 - all math: time until every formula of the page is typeset (forced with ``lazyTypesetAll`` where the site
   typesets lazily, as scrolling through the page would do);
 - DOMContentLoaded with Chromium's network emulation at 10 Mbit/s down and up, 40 ms latency.
@@ -46,19 +46,28 @@ TIMING_SCRIPT = """
 (() => {
   // typeset: MathJax's output is in place (ui/lazy leaves an empty mjx-container holding mjx-lazy until then)
   const typeset = e => !!e.querySelector('mjx-container') && !e.querySelector('mjx-lazy');
+  // drawn: its glyphs' fonts are loaded (the browser shows no text in a web font before that)
+  const families = e => [...e.querySelectorAll('mjx-c')].flatMap(c => getComputedStyle(c).fontFamily.split(','))
+                        .map(f => f.trim().replace(/^"|"$/g, ''));
+  const drawn = e => families(e).every(f => document.fonts.check('16px "' + f + '"'));
   const firstScreen = () => [...document.querySelectorAll('.math')].filter(e => {
       const box = e.getBoundingClientRect();  // shown (not display: none) and starting on the first screen
       return e.getClientRects().length > 0 && box.top < innerHeight && box.bottom > 0;
   });
+  const rendered = () => !window.MathJax && !!window.rotlibMath;  // math rendered at build time
   let forced = false;
   const poll = () => {
-    if (document.readyState !== 'loading') {
+    if (document.readyState !== 'loading' || (rendered() && document.querySelector('.math'))) {
       const first = firstScreen();
-      if (window.__firstAt === undefined && window.__mathDone !== undefined && first.every(typeset)) {
+      const ready = rendered() ? first.every(e => typeset(e) && drawn(e)) : window.__mathDone !== undefined && first.every(typeset);
+      // (a first screen without a formula counts once the page is parsed)
+      if (window.__firstAt === undefined && ready && (first.length || document.readyState !== 'loading')) {
         window.__firstAt = performance.now();
       }
       const all = [...document.querySelectorAll('.math')];
-      if (window.__firstAt !== undefined && all.every(typeset)) { window.__allAt = performance.now(); return; }
+      if (window.__firstAt !== undefined && window.__mathDone !== undefined && all.every(typeset)) {
+        window.__allAt = Math.max(performance.now(), window.__mathDone); return;
+      }
       if (window.__firstAt !== undefined && !forced && window.MathJax && MathJax.startup && MathJax.startup.document
           && MathJax.startup.document.lazyTypesetAll) {
         forced = true; MathJax.startup.document.lazyTypesetAll();
@@ -66,9 +75,8 @@ TIMING_SCRIPT = """
     }
     requestAnimationFrame(poll);
   };
-  // The math counts as typeset once it is drawn with its fonts: math rendered at build time, when
-  // rotlibMath.done resolves (MathJax's fonts loaded); math typeset in the page (an older build), once
-  // MathJax's startup promise ran and the formulas hold MathJax's output.
+  // All math: rendered at build time, when rotlibMath.done resolves (every font in); typeset in the page (an
+  // older build), once MathJax's startup promise ran and every formula holds MathJax's output.
   const wait = setInterval(() => {
     if (!window.MathJax && window.rotlibMath && window.rotlibMath.done) {
       clearInterval(wait); window.rotlibMath.done.then(() => { window.__mathDone = performance.now(); });

@@ -1,5 +1,5 @@
 // Loader of the explorables (added by _ext/explorables.py only to pages that have one). It shows the
-// placeholders, and when one comes within 600 px of the viewport loads its bundle (the stylesheet, the
+// placeholders, and when one comes within a screen and a half of the viewport loads its bundle (the stylesheet, the
 // rotation module, the shared drawing code and the explorable's own code) from this directory of the site;
 // nothing before (a jump inside the page starts the ones near its target when it is asked for).
 (function () {
@@ -45,7 +45,8 @@
   }
   const observer = "IntersectionObserver" in window ? new IntersectionObserver((entries) => {
     for (const entry of entries) { if (entry.isIntersecting) { startOnce(entry.target); } }
-  }, { rootMargin: "600px 0px" }) : null;  // "near": 600 px ahead, so a scrolling reader never waits
+  }, { rootMargin: "150% 0px" }) : null;  // "near": a screen and a half ahead, so that neither a scrolling
+  // reader nor one paging down (Page Down and the space bar move by almost a screen) finds it loading
   if (!observer) { boxes.forEach(startOnce); return; }
   boxes.forEach((box) => observer.observe(box));
 
@@ -60,7 +61,7 @@
     const top = target.getBoundingClientRect().top;
     for (const box of boxes) {
       const offset = box.getBoundingClientRect().top - top;
-      if (offset > -600 && offset < window.innerHeight + 600) { startOnce(box); }
+      if (offset > -1.5 * window.innerHeight && offset < 2.5 * window.innerHeight) { startOnce(box); }
     }
   }
   function linkHash(event) {
