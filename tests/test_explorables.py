@@ -424,7 +424,7 @@ VISIBLE_AT_JS = """s => new IntersectionObserver((entries, observer) => {
 
 def test_far_explorables_wait_and_a_link_jump_starts_them_before_they_show(browser_context, site_url):
     """Nothing loads for an explorable far from the viewport; clicking its section in the Contents sidebar
-    starts its loader when the button goes down, before the jump brings it into view."""
+    starts its loader (it lies within a screen of the section's heading) before it comes into view."""
     context, record = browser_context()
     requests: list[str] = []
     page = context.new_page()
@@ -437,7 +437,18 @@ def test_far_explorables_wait_and_a_link_jump_starts_them_before_they_show(brows
     section = page.evaluate("s => document.querySelector(s).closest('section').id", selector)
     link = page.locator(f'.bd-toc a[href="#{section}"]')
     page.evaluate(VISIBLE_AT_JS, selector)
+    page.evaluate("() => addEventListener('scroll', () => { window.__scrolledAt = performance.now(); }, {once: true})")
     link.click()
+    page.wait_for_function("() => window.__scrolledAt !== undefined")
+    jumped = page.evaluate("""s => performance.getEntriesByName('explorable-start:' + document.querySelector(s).id)
+        .map(e => e.startTime < window.__scrolledAt)""", selector)
+    assert jumped == [True], "the loader did not start before the page scrolled to the link's target"
+    page.mouse.move(640, 400)
+    for _ in range(40):  # the reader reads on to it (it starts below the section's first screen or just in it)
+        if page.evaluate("() => window.__visibleAt !== undefined"):
+            break
+        page.mouse.wheel(0, 100)
+        page.wait_for_timeout(30)
     page.wait_for_selector(f"{selector}[data-ready]", timeout=10000)
     page.wait_for_function("() => window.__visibleAt !== undefined")
     start, visible = page.evaluate("""s => [performance.getEntriesByName('explorable-start:' +
