@@ -69,6 +69,20 @@ def test_fixture_is_up_to_date():
     assert completed.returncode == 0, completed.stderr
 
 
+def test_fixture_check_forgives_last_bits_only():
+    """The up-to-date check allows the ~1e-16 that CPUs' libm differ by, and nothing like a real change."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from make_rotmath_fixture import first_difference
+
+    old = {"cases": {"slerp": [{"in": [[1.0, 0.0, 0.0, 0.0], 0.5], "out": [0.47523676479352306, -0.2]}]}}
+    last_bits = {"cases": {"slerp": [{"in": [[1.0, 0.0, 0.0, 0.0], 0.5], "out": [0.47523676479352317, -0.2]}]}}
+    assert first_difference(old, last_bits) is None
+    changed = {"cases": {"slerp": [{"in": [[1.0, 0.0, 0.0, 0.0], 0.5], "out": [0.4752367648, -0.2]}]}}
+    assert first_difference(old, changed) == "/cases/slerp[0]/out[0]: 0.47523676479352306 against 0.4752367648"
+    assert first_difference(old, {"cases": {}}) == "/cases: keys ['slerp']"
+    assert first_difference(old, {"cases": {"slerp": []}}) == "/cases/slerp: 1 against 0 items"
+
+
 def test_known_values_by_hand():
     """A few values derived by hand (independent of the fixture): the slides' examples."""
     out = json.loads(run_js(

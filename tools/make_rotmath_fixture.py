@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import gzip
+import math
 import itertools
 import json
 import sys
@@ -217,15 +218,40 @@ def generate() -> str:
     return json.dumps(data, separators=(",", ":"), allow_nan=False) + "\n"
 
 
+# The check allows the last bits of a float to differ: numpy's libm and SIMD paths round differently on
+# different CPUs (measured: 1980 of the fixture's numbers differ by about 1e-16 between two machines). A change
+# of rotlib's results or of the cases is far larger.
+CHECK_TOLERANCE = 1e-12
+
+
+def first_difference(old, new, path: str = "") -> str | None:
+    """Where two fixtures differ beyond CHECK_TOLERANCE (None if nowhere): a JSON path and the two values."""
+    if isinstance(old, bool) or isinstance(new, bool) or not all(isinstance(v, (int, float)) for v in (old, new)):
+        if type(old) is not type(new):
+            return f"{path or '/'}: {type(old).__name__} against {type(new).__name__}"
+        if isinstance(old, dict):
+            if old.keys() != new.keys():
+                return f"{path or '/'}: keys {sorted(set(old) ^ set(new))[:5]}"
+            return next((d for k in old if (d := first_difference(old[k], new[k], f"{path}/{k}"))), None)
+        if isinstance(old, list):
+            if len(old) != len(new):
+                return f"{path}: {len(old)} against {len(new)} items"
+            return next((d for i, (a, b) in enumerate(zip(old, new)) if (d := first_difference(a, b, f"{path}[{i}]"))), None)
+        return None if old == new else f"{path}: {old!r} against {new!r}"
+    return None if math.isclose(old, new, rel_tol=CHECK_TOLERANCE, abs_tol=CHECK_TOLERANCE) else f"{path}: {old!r} against {new!r}"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if the fixture file is out of date")
     args = parser.parse_args(argv)
     text = generate()
     if args.check:
-        current = gzip.decompress(FIXTURE.read_bytes()).decode("utf-8") if FIXTURE.is_file() else ""
-        if current != text:
-            print(f"{FIXTURE.relative_to(ROOT)} is out of date: run tools/make_rotmath_fixture.py", file=sys.stderr)
+        current = json.loads(gzip.decompress(FIXTURE.read_bytes())) if FIXTURE.is_file() else None
+        difference = first_difference(current, json.loads(text))
+        if difference:
+            print(f"{FIXTURE.relative_to(ROOT)} is out of date ({difference}): run tools/make_rotmath_fixture.py",
+                  file=sys.stderr)
             return 1
         return 0
     FIXTURE.write_bytes(gzip.compress(text.encode("utf-8"), compresslevel=9, mtime=0))  # mtime=0: reproducible
