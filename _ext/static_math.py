@@ -57,11 +57,16 @@ def mathjax_source() -> Path:
     return source
 
 
+def formula(match: re.Match, display: bool) -> tuple[str, bool]:
+    """(TeX, display) of an INLINE or DISPLAY match: the key of its markup."""
+    return html.unescape(match.group(2)).strip(), display
+
+
 def formulas_in(text: str) -> list[tuple[str, bool]]:
     """The page's formulas as (TeX, display), in document order."""
-    found = [(match.start(), html.unescape(match.group(2)).strip(), False) for match in INLINE.finditer(text)]
-    found += [(match.start(), html.unescape(match.group(2)).strip(), True) for match in DISPLAY.finditer(text)]
-    return [(tex, display) for _, tex, display in sorted(found)]
+    found = [(match.start(), formula(match, False)) for match in INLINE.finditer(text)]
+    found += [(match.start(), formula(match, True)) for match in DISPLAY.finditer(text)]
+    return [key for _, key in sorted(found)]
 
 
 def render(formulas: list[tuple[str, bool]], tex_options: dict) -> tuple[dict[tuple[str, bool], str], str]:
@@ -84,13 +89,10 @@ def render(formulas: list[tuple[str, bool]], tex_options: dict) -> tuple[dict[tu
 
 def typeset(text: str, markup: dict[tuple[str, bool], str]) -> str:
     """The page with each formula's TeX replaced by its markup."""
-    def inline(match: re.Match) -> str:
-        return match.group(1) + markup[(html.unescape(match.group(2)).strip(), False)] + match.group(3)
+    def replace(display: bool):
+        return lambda match: match.group(1) + markup[formula(match, display)] + match.group(3)
 
-    def display(match: re.Match) -> str:
-        return match.group(1) + markup[(html.unescape(match.group(2)).strip(), True)] + match.group(3)
-
-    return DISPLAY.sub(display, INLINE.sub(inline, text))
+    return DISPLAY.sub(replace(True), INLINE.sub(replace(False), text))
 
 
 def head_links(root: str) -> str:
@@ -170,15 +172,16 @@ def render_site_math(pages: dict[Path, str], site: Path, tex_options: dict, reco
     for page, text in pages.items():
         name = page.relative_to(site).as_posix()
         formulas = formulas_in(text)
-        if len(MATH_ELEMENT.findall(text)) != len(formulas) + len(RENDERED.findall(text)):
+        rendered = len(RENDERED.findall(text))
+        if len(MATH_ELEMENT.findall(text)) != len(formulas) + rendered:
             raise MathError(f"{name}: a math element is not in the form Sphinx writes for MathJax "
                             "(\\(..\\) inline, \\[..\\] on display), so it would stay TeX")
-        if formulas or not RENDERED.search(text):
+        if formulas or not rendered:
             per_page[name] = formulas
         elif name not in known:
             raise MathError(f"{name}: rendered by an earlier build that left no record ({record}): build anew")
         else:  # rendered by an earlier build
-            per_page[name] = [(tex, bool(display)) for tex, display in known.get(name, [])]
+            per_page[name] = [(tex, bool(display)) for tex, display in known[name]]
     markup, css = render([formula for formulas in per_page.values() for formula in formulas], tex_options)
     install_assets(site, css)
     record.parent.mkdir(parents=True, exist_ok=True)

@@ -35,8 +35,8 @@
     resizeTimer = setTimeout(markScrollable, 150);
   });
 
-function start() {
-    markScrollable();
+  // Measured once the math fonts are in: before, the glyphs are laid out in a fallback font.
+  function start() {
     return (document.fonts && document.fonts.ready ? document.fonts.ready : Promise.resolve()).then(markScrollable);
   }
 

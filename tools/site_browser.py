@@ -33,12 +33,11 @@ def launch(playwright):
     return playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS, headless=True)
 
 
-def wait_for_math(page, timeout_ms: int = 15000, everything: bool = True) -> bool:
+def wait_for_math(page, timeout_ms: int = 15000) -> bool:
     """Wait until the page's math is ready to read; False if the page holds no math.
 
     The math arrives rendered (made when the site is built, _ext/static_math.py); _static/rotlib-math.js's
-    ``rotlibMath.done`` resolves once MathJax's fonts are in and wide formulas are marked. ``everything`` is
-    kept for the callers of the time when the page typeset its math itself (it waits for the same)."""
+    ``rotlibMath.done`` resolves once MathJax's fonts are in and wide formulas are marked."""
     if not page.evaluate(f"() => !!document.querySelector('{MATH_ELEMENT}')"):
         return False
     page.wait_for_function("() => window.rotlibMath && window.rotlibMath.done", timeout=timeout_ms)
