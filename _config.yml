@@ -70,9 +70,10 @@ sphinx:
     # No general index page: the Reference part and the search are the ways in (the index page was too wide for a phone).
     html_use_index: false
     # Math is rendered when the site is built (_ext/static_math.py with tools/render_math.js: MathJax 3 under
-    # node, CHTML plus a MathML copy for screen readers): pages carry no TeX engine, only one shared stylesheet
-    # and MathJax's fonts, self-hosted. Sphinx still writes its MathJax <script> (mathjax_path); the build
-    # replaces it with those links. The tex options below are the renderer's (every TeX package is loaded).
+    # node, SVG plus a MathML copy for screen readers; CHTML with MathJax's fonts for the printed book): pages
+    # carry no TeX engine, only one shared stylesheet, self-hosted. Sphinx still writes its MathJax <script>
+    # (mathjax_path); the build replaces it with that link. The tex options below are the renderer's (every TeX
+    # package is loaded).
     mathjax_path: mathjax/startup.js
     mathjax3_config:
       tex:

@@ -28,6 +28,7 @@ from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 from sphinx.util.osutil import relative_uri
 
+import page_assets  # _ext/ is on the path (sys.path in _config.yml)
 import static_math  # _ext/ is on the path (sys.path in _config.yml)
 
 LOGGER = logging.getLogger(__name__)
@@ -338,6 +339,15 @@ BRACKET_BEFORE_MATH = re.compile(
     r'(?<!<span class="rotlib-nobreak">)([(\[{])(<span class="math notranslate nohighlight">[^<]*</span>)')
 
 
+# The theme's first script sets data-theme="auto" and its main script, at DOMContentLoaded, resolves it to light
+# or dark: a change of data-theme restyles every element of the page (280 ms in Gimbal lock, whose math makes
+# 25 000 elements). Resolved in the first script instead, the main script sets the same value and nothing
+# is restyled. (The stored "theme" is not read: it can be stale when the reader's system changed mode.)
+THEME_FIRST_SCRIPT = 'document.documentElement.dataset.theme = localStorage.getItem("theme") || "auto";'
+THEME_RESOLVED_EARLY = ('document.documentElement.dataset.theme = document.documentElement.dataset.mode === "auto"'
+                        ' ? (matchMedia("(prefers-color-scheme: dark)").matches ? "dark" : "light")'
+                        ' : document.documentElement.dataset.mode;')
+
 @functools.lru_cache(maxsize=1)
 def solid_icons() -> dict[str, tuple[int, int, str]]:
     """Font Awesome's free solid icons, from the theme's fontawesome.js: name -> (width, height, SVG path)."""
@@ -389,6 +399,7 @@ def lighten_page(text: str, search_page: bool) -> str:
     text = ICON.sub(inline_icon, text)
     text = text.replace(f"<summary{TOGGLE_SUMMARY_LABEL}>", "<summary>")
     text = BRACKET_BEFORE_MATH.sub(r'<span class="rotlib-nobreak">\1\2</span>', text)
+    text = text.replace(THEME_FIRST_SCRIPT, THEME_RESOLVED_EARLY)
     return SEARCH_BUTTON_LABEL.sub(r"\1", text)
 
 
@@ -465,8 +476,14 @@ def lighten_site(app, exception):
             pages[page] = page.read_text(encoding="utf-8")
     lighter = {page: lighten_page(text, search_page=page == site / "search.html") for page, text in pages.items()}
     tex_options = dict((app.config.mathjax3_config or {}).get("tex") or {})
-    record = Path(app.doctreedir) / f"rotlib-math-{app.builder.name}.json"
-    for page, text in static_math.render_site_math(lighter, site, tex_options, record).items():
+    output = "svg" if app.builder.name == "html" else "chtml"  # (the printed book: see static_math)
+    rendered = static_math.render_site_math(lighter, site, tex_options, output)
+    if app.builder.name == "html":  # the published site (the printable page is printed here, not fetched)
+        search = site / "search.html"
+        rendered = {page: text if page == search else page_assets.defer_scripts(page, text, site)
+                    for page, text in rendered.items()}
+        rendered = page_assets.bundle_stylesheets(rendered, site)
+    for page, text in rendered.items():
         if text != pages[page]:
             page.write_text(text, encoding="utf-8")
 
@@ -490,10 +507,16 @@ def setup(app):
     app.connect("doctree-resolved", add_download_links)
     app.connect("doctree-resolved", strip_for_print)
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
-    app.connect("build-finished", lighten_site)
+    # After the other extensions' build-finished handlers: they write files the pages' stylesheet bundle takes in
+    # (the theme rewrites pygments.css with its light and dark colours; sphinx-proof, sphinx-exercise and myst-nb
+    # copy their stylesheets then).
+    app.connect("build-finished", lighten_site, priority=900)
     app.connect("build-finished", write_answers)
     app.connect("env-purge-doc", purge_answers)
     app.connect("env-merge-info", merge_answers)
-    # A new version of this file re-reads every document (Sphinx compares env_version with the pickled one).
-    env_version = int(hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8], 16)
+    # A new version of this file, or of what it does to every page when the build ends (the math renderer, the
+    # page assets), re-reads and rewrites every document (Sphinx compares env_version with the pickled one): a
+    # page the build does not rewrite keeps what the previous version made of it.
+    sources = [Path(__file__), Path(static_math.__file__), static_math.RENDERER, Path(page_assets.__file__)]
+    env_version = int(hashlib.sha256(b"".join(path.read_bytes() for path in sources)).hexdigest()[:8], 16)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": env_version}

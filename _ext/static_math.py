@@ -3,14 +3,18 @@
 Sphinx writes each formula as TeX for MathJax (``<span class="math ...">\\(..\\)</span>`` inline,
 ``<div class="math ...">\\[..\\]</div>`` on display, after the equation number). When the build finishes,
 :func:`render_site_math` collects every formula of every page, renders them in one call of
-``tools/render_math.js`` (MathJax 3 under node: CHTML with its MathML copy for assistive technology), and
-puts the markup in place of the TeX. The pages then load one shared stylesheet
-(``_static/mathjax/chtml.css``, only the glyphs the book uses) and MathJax's web fonts, all from the site; the
-MathJax script and its configuration that Sphinx adds are removed. A formula MathJax cannot read fails the
-build, naming the page and the TeX.
+``tools/render_math.js`` (MathJax 3 under node: SVG with its MathML copy for assistive technology), and
+puts the markup in place of the TeX. Each page defines the glyph paths its formulas draw once, in a hidden
+``<svg>`` at the start of its body (MathJax's global font cache), and links one small shared stylesheet
+(``_static/mathjax/math.css``); the MathJax script and its configuration that Sphinx adds are removed. A
+formula MathJax cannot read fails the build, naming the page and the TeX.
 
 Why: the TeX engine was a third of a chapter page's bytes, and typesetting it on the reader's phone kept
-the first screen's formulas blank for a second and the page busy (explorables waited behind it).
+the first screen's formulas blank for a second and the page busy (explorables waited behind it). SVG rather
+than MathJax's CHTML output: CHTML draws with a dozen web fonts, and a formula stayed blank until the fonts
+its glyphs need had arrived (found only once the page was laid out); SVG paths are drawn with the first
+paint, need no font, and made the pages lighter (bench/bench_pages.py, docs/site_benchmarks.md). The printed
+book (the singlehtml build that tools/build_pdf.py prints) keeps CHTML and MathJax's fonts, whole.
 """
 from __future__ import annotations
 
@@ -23,15 +27,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 RENDERER = ROOT / "tools" / "render_math.js"
-SITE_DIR = "_static/mathjax"  # the stylesheet and the fonts, relative to the site root
-STYLESHEET = "chtml.css"
-FONT_DIR = "woff-v2"  # relative to the stylesheet, as the stylesheet's @font-face rules name them
-# MathJax in a browser scales each formula so that its x-height matches the text around it (matchFontHeight);
-# rendered at build time it cannot measure, so the stylesheet does it: in font-size, 1ex is the parent's
-# x-height, and 0.442 em is the x-height of MathJax's TeX fonts.
+SITE_DIR = "_static/mathjax"  # the stylesheet (and, printed, the fonts), relative to the site root
+STYLESHEET = "math.css"
+GLYPHS_ID = "rotlib-math-glyphs"
+# The printed book's math is MathJax's CHTML, drawn with its web fonts (a PDF embeds each glyph of a font once,
+# but each SVG path every time it is drawn). MathJax in a browser scales each formula so that its x-height
+# matches the text around it (matchFontHeight); rendered at build time it cannot measure, so the stylesheet
+# does it: in font-size, 1ex is the parent's x-height, and 0.442 em is the x-height of MathJax's TeX fonts.
+# (The SVG output is sized in ex: it matches by construction.)
+FONT_DIR = "woff-v2"  # relative to the stylesheet, as the CHTML stylesheet's @font-face rules name them
 MATCH_FONT_HEIGHT = 'mjx-container[jax="CHTML"] {\n  font-size: calc(1ex / 0.442);\n}\n'
-# Fonts nearly every formula needs: fetched with the stylesheet instead of after the first layout.
-PRELOADED_FONTS = ["MathJax_Main-Regular", "MathJax_Math-Italic"]
 
 INLINE = re.compile(r'(<span class="math notranslate nohighlight">)\\\((.*?)\\\)(</span>)', re.S)
 DISPLAY = re.compile(r'(<div class="(?:output text_latex )?math notranslate nohighlight"[^>]*>\s*(?:<span class="eqno">.*?</span>)?)'
@@ -39,6 +44,8 @@ DISPLAY = re.compile(r'(<div class="(?:output text_latex )?math notranslate nohi
 MATH_ELEMENT = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"')
 RENDERED = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"[^>]*>\s*(?:<span class="eqno">.*?</span>)?\s*'
                       r'<mjx-container', re.S)
+GLYPH_USE = re.compile(r'<use\b[^>]*? href="#([^"]+)"')
+BODY = re.compile(r"<body\b[^>]*>")
 MATHJAX_CONFIG = re.compile(r'\s*<script>window\.MathJax = .*?</script>', re.S)
 MATHJAX_SCRIPT = re.compile(r'\s*<script defer="defer" src="([^"]*)_static/mathjax/startup\.js[^"]*"></script>')
 
@@ -69,13 +76,15 @@ def formulas_in(text: str) -> list[tuple[str, bool]]:
     return [key for _, key in sorted(found)]
 
 
-def render(formulas: list[tuple[str, bool]], tex_options: dict) -> tuple[dict[tuple[str, bool], str], str]:
-    """Render distinct formulas with tools/render_math.js: {(TeX, display): markup}, and the stylesheet."""
+def render(formulas: list[tuple[str, bool]], tex_options: dict,
+           output: str = "svg") -> tuple[dict[tuple[str, bool], str], dict[str, str], str]:
+    """Render distinct formulas with tools/render_math.js: {(TeX, display): markup}, {glyph id: path data}
+    (SVG) and the stylesheet."""
     node = shutil.which("node")
     if node is None:
         raise MathError("the book's math is rendered at build time with node (Node.js), which is not installed")
     unique = list(dict.fromkeys(formulas))
-    request = json.dumps({"tex": tex_options, "fontURL": FONT_DIR, "formulas": unique})
+    request = json.dumps({"tex": tex_options, "formulas": unique, "output": output, "fontURL": FONT_DIR})
     result = subprocess.run([node, str(RENDERER), str(mathjax_source())], input=request, capture_output=True,
                             text=True, encoding="utf-8", check=False)
     if result.returncode != 0:
@@ -84,23 +93,32 @@ def render(formulas: list[tuple[str, bool]], tex_options: dict) -> tuple[dict[tu
     if reply["errors"]:
         problems = "; ".join(f"{unique[index][0]!r}: {message}" for index, message in reply["errors"][:10])
         raise MathError(f"{len(reply['errors'])} formula(s) MathJax cannot read: {problems}")
-    return dict(zip(unique, reply["html"])), reply["css"]
+    return dict(zip(unique, reply["html"])), reply["glyphs"], reply["css"]
 
 
-def typeset(text: str, markup: dict[tuple[str, bool], str]) -> str:
-    """The page with each formula's TeX replaced by its markup."""
+def typeset(text: str, markup: dict[tuple[str, bool], str], glyphs: dict[str, str]) -> str:
+    """The page with each formula's TeX replaced by its markup, and the glyphs it draws defined at the start
+    of its body (before the first formula, so that the first screen's glyphs are there when it is painted)."""
     def replace(display: bool):
         return lambda match: match.group(1) + markup[formula(match, display)] + match.group(3)
 
-    return DISPLAY.sub(replace(True), INLINE.sub(replace(False), text))
+    text = DISPLAY.sub(replace(True), INLINE.sub(replace(False), text))
+    used = dict.fromkeys(GLYPH_USE.findall(text))
+    if not used:
+        return text  # CHTML: drawn with fonts
+    missing = [glyph for glyph in used if glyph not in glyphs]
+    if missing:
+        raise MathError(f"glyphs drawn but not defined by MathJax's cache: {missing[:5]}")
+    definitions = "".join(f'<path id="{glyph}" d="{glyphs[glyph]}"></path>' for glyph in used)
+    cache = f'<svg id="{GLYPHS_ID}" style="display: none" aria-hidden="true"><defs>{definitions}</defs></svg>'
+    body = BODY.search(text)
+    if body is None:
+        raise MathError("a page with math has no <body> for its glyphs")
+    return text[:body.end()] + cache + text[body.end():]
 
 
 def head_links(root: str) -> str:
-    base = f"{root}{SITE_DIR}/"
-    links = f'\n    <link rel="stylesheet" type="text/css" href="{base}{STYLESHEET}" />'
-    links += "".join(f'\n    <link rel="preload" as="font" type="font/woff" crossorigin="anonymous" '
-                     f'href="{base}{FONT_DIR}/{font}.woff" />' for font in PRELOADED_FONTS)
-    return links
+    return f'\n    <link rel="stylesheet" type="text/css" href="{root}{SITE_DIR}/{STYLESHEET}" />'
 
 
 def replace_mathjax_script(text: str) -> str:
@@ -112,78 +130,38 @@ def replace_mathjax_script(text: str) -> str:
     return text[:match.start()] + head_links(match.group(1)) + text[match.end():]
 
 
-# MathJax_Zero (1.4 KB) comes first in every formula's font list: its metrics set the line boxes, and a cut-down
-# copy moved superscripts by a pixel (measured: screenshots of six chapters, identical with it whole).
-WHOLE_FONT = "MathJax_Zero.woff"
-CSS_CONTENT = re.compile(r'content:\s*"((?:[^"\\]|\\.)*)"')
-CSS_ESCAPE = re.compile(r"\\([0-9A-Fa-f]{1,6}) ?|\\(.)")
-
-
-def characters_drawn(css: str) -> set[int]:
-    """The code points the stylesheet's ``content: "..."`` rules draw: every glyph the book's math shows (CHTML
-    draws each character as the ::before content of an empty mjx-c element, one rule per glyph used)."""
-    drawn: set[int] = set()
-    for literal in CSS_CONTENT.findall(css):
-        text = CSS_ESCAPE.sub(lambda m: chr(int(m.group(1), 16)) if m.group(1) else m.group(2), literal)
-        drawn.update(ord(character) for character in text)
-    return drawn
-
-
-def subset_font(source: Path, target: Path, characters: set[int]) -> None:
-    """``source`` with only the glyphs for ``characters`` (those it has), as WOFF: MathJax's fonts hold every
-    glyph of TeX's, a page draws a few hundred (the AMS font is 40 KB for the book's handful of symbols)."""
-    from fontTools import subset
-
-    options = subset.Options()
-    options.flavor = "woff"
-    options.notdef_outline = True
-    options.name_IDs = ["*"]
-    options.drop_tables += ["FFTM"]  # FontForge's timestamps: fontTools cannot subset them (and warns)
-    font = subset.load_font(str(source), options)
-    subsetter = subset.Subsetter(options)
-    subsetter.populate(unicodes=sorted(characters & set(font.getBestCmap())))
-    subsetter.subset(font)
-    subset.save_font(font, str(target), options)
-
-
-def install_assets(site: Path, css: str) -> None:
-    """The stylesheet and the fonts it names, each cut down to the characters the stylesheet draws."""
+def install_assets(site: Path, css: str, output: str) -> None:
+    """The shared stylesheet, and for CHTML the web fonts it names (whole: the printed book is not fetched)."""
     target = site / SITE_DIR
-    shutil.rmtree(target, ignore_errors=True)
-    (target / FONT_DIR).mkdir(parents=True)
-    fonts = mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2"
-    drawn = characters_drawn(css)
-    for name in sorted(set(re.findall(r'url\("' + FONT_DIR + r'/([^"/]+\.woff)"\)', css))):
-        if name == WHOLE_FONT:
-            shutil.copy2(fonts / name, target / FONT_DIR / name)
-        else:
-            subset_font(fonts / name, target / FONT_DIR / name, drawn)
-    (target / STYLESHEET).write_text(css + "\n" + MATCH_FONT_HEIGHT, encoding="utf-8")
+    shutil.rmtree(target, ignore_errors=True)  # (an older build's files go)
+    target.mkdir(parents=True)
+    if output == "chtml":
+        shutil.copytree(mathjax_source() / "output" / "chtml" / "fonts" / FONT_DIR, target / FONT_DIR)
+        css += "\n" + MATCH_FONT_HEIGHT
+    (target / STYLESHEET).write_text(css, encoding="utf-8")
 
 
-def render_site_math(pages: dict[Path, str], site: Path, tex_options: dict, record: Path) -> dict[Path, str]:
-    """Every page's math rendered (the pages' texts in, the new texts out); writes the stylesheet and fonts.
+def render_site_math(pages: dict[Path, str], site: Path, tex_options: dict, output: str = "svg") -> dict[Path, str]:
+    """Every page's math rendered (the pages' texts in, the new texts out) as MathJax's ``output`` ("svg" for
+    the site, "chtml" for the printed book); writes the shared stylesheet.
 
-    ``record`` (a JSON file outside the site) keeps each page's formulas: an incremental build leaves the
-    pages it did not rewrite as they were (already rendered, no TeX left), and the shared stylesheet must
-    still hold their glyphs."""
-    known = json.loads(record.read_text(encoding="utf-8")) if record.is_file() else {}
-    per_page: dict[str, list[tuple[str, bool]]] = {}
+    A page an incremental build did not rewrite is already rendered (no TeX left, its glyphs in it) and stays
+    as it is."""
+    if output not in ("svg", "chtml"):
+        raise ValueError(f"output must be 'svg' or 'chtml', not {output!r}")
+    per_page: dict[Path, list[tuple[str, bool]]] = {}
     for page, text in pages.items():
-        name = page.relative_to(site).as_posix()
         formulas = formulas_in(text)
         rendered = len(RENDERED.findall(text))
         if len(MATH_ELEMENT.findall(text)) != len(formulas) + rendered:
-            raise MathError(f"{name}: a math element is not in the form Sphinx writes for MathJax "
-                            "(\\(..\\) inline, \\[..\\] on display), so it would stay TeX")
-        if formulas or not rendered:
-            per_page[name] = formulas
-        elif name not in known:
-            raise MathError(f"{name}: rendered by an earlier build that left no record ({record}): build anew")
-        else:  # rendered by an earlier build
-            per_page[name] = [(tex, bool(display)) for tex, display in known[name]]
-    markup, css = render([formula for formulas in per_page.values() for formula in formulas], tex_options)
-    install_assets(site, css)
-    record.parent.mkdir(parents=True, exist_ok=True)
-    record.write_text(json.dumps(per_page, sort_keys=True), encoding="utf-8")
-    return {page: replace_mathjax_script(typeset(text, markup)) for page, text in pages.items()}
+            raise MathError(f"{page.relative_to(site).as_posix()}: a math element is not in the form Sphinx "
+                            "writes for MathJax (\\(..\\) inline, \\[..\\] on display), so it would stay TeX")
+        if formulas and rendered:
+            raise MathError(f"{page.relative_to(site).as_posix()}: holds rendered math and TeX: build anew")
+        if formulas:
+            per_page[page] = formulas
+    markup, glyphs, css = render([formula for formulas in per_page.values() for formula in formulas], tex_options,
+                                 output)
+    install_assets(site, css, output)
+    return {page: replace_mathjax_script(typeset(text, markup, glyphs) if page in per_page else text)
+            for page, text in pages.items()}

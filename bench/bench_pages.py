@@ -1,13 +1,14 @@
 """Page weight, first-screen math and load time per chapter page, in headless Debian Chromium (offline).
 
 For each chapter page of a built site (served on 127.0.0.1 by a stdlib http.server thread that gzips text
-as a web host would; every other request blocked), on a cold cache:
+and keeps connections open as a web host would; every request elsewhere listed), on a cold cache:
 
 - weight: bytes on the wire (gzipped), requests, the heaviest single resource, and whether the search
   index was fetched (it should only be when the reader searches);
-- first-screen math: time from navigation start until every formula whose box starts in the first
-  viewport (1280x800) is typeset (holds an ``mjx-container``) and, for math rendered at build time, drawn:
-  every font its glyphs name is loaded (``document.fonts.check``), on localhost;
+- first-screen math: time from navigation start until the first viewport (1280x800) is parsed and every
+  formula whose box starts in it is typeset (holds an ``mjx-container``) and drawn: for math drawn with web
+  fonts (MathJax's CHTML, an older build), every font its glyphs name is loaded (``document.fonts.check``);
+  on localhost;
 - all math: time until every formula of the page is typeset (forced with ``lazyTypesetAll`` where the site
   typesets lazily, as scrolling through the page would do);
 - DOMContentLoaded with Chromium's network emulation at 10 Mbit/s down and up, 40 ms latency.
@@ -46,7 +47,7 @@ TIMING_SCRIPT = """
 (() => {
   // typeset: MathJax's output is in place (ui/lazy leaves an empty mjx-container holding mjx-lazy until then)
   const typeset = e => !!e.querySelector('mjx-container') && !e.querySelector('mjx-lazy');
-  // drawn: its glyphs' fonts are loaded (the browser shows no text in a web font before that)
+  // drawn: its glyphs' fonts are loaded (the browser shows no text in a web font before that); SVG math has none
   const families = e => [...e.querySelectorAll('mjx-c')].flatMap(c => getComputedStyle(c).fontFamily.split(','))
                         .map(f => f.trim().replace(/^"|"$/g, ''));
   const drawn = e => families(e).every(f => document.fonts.check('16px "' + f + '"'));
@@ -54,14 +55,23 @@ TIMING_SCRIPT = """
       const box = e.getBoundingClientRect();  // shown (not display: none) and starting on the first screen
       return e.getClientRects().length > 0 && box.top < innerHeight && box.bottom > 0;
   });
-  const rendered = () => !window.MathJax && !!window.rotlibMath;  // math rendered at build time
+  // math rendered at build time: the page loads no MathJax (older builds typeset in the page, with its script)
+  const rendered = () => !window.MathJax && !document.querySelector('script[src*="mathjax" i]');
+  // the first screen is parsed: the last element of the main column so far starts below it (or parsing is over)
+  const parsedPastFirstScreen = () => {
+    if (document.readyState !== 'loading') return true;
+    const all = document.querySelectorAll('#main-content *');
+    return all.length > 0 && all[all.length - 1].getBoundingClientRect().top > innerHeight;
+  };
   let forced = false;
   const poll = () => {
-    if (document.readyState !== 'loading' || (rendered() && document.querySelector('.math'))) {
+    if (document.readyState !== 'loading' || rendered()) {
       const first = firstScreen();
-      const ready = rendered() ? first.every(e => typeset(e) && drawn(e)) : window.__mathDone !== undefined && first.every(typeset);
-      // (a first screen without a formula counts once the page is parsed)
-      if (window.__firstAt === undefined && ready && (first.length || document.readyState !== 'loading')) {
+      // (typeset in the page: a first screen without a formula counts once the page is parsed)
+      const ready = rendered() ? parsedPastFirstScreen() && first.every(e => typeset(e) && drawn(e))
+                              : window.__mathDone !== undefined && first.every(typeset)
+                                && (first.length > 0 || document.readyState !== 'loading');
+      if (window.__firstAt === undefined && ready) {
         window.__firstAt = performance.now();
       }
       const all = [...document.querySelectorAll('.math')];
@@ -92,7 +102,11 @@ TIMING_SCRIPT = """
 
 
 class GzipHandler(QuietHandler):
-    """Serves text files gzipped (Content-Encoding: gzip) when the browser accepts it, as a web host does."""
+    """Serves text files gzipped (Content-Encoding: gzip) when the browser accepts it, and keeps connections
+    open (HTTP/1.1), as a web host does. (http.server's default, HTTP/1.0, opens a connection per request: with
+    Chromium's six per host, a page's 35 requests took 300 ms on localhost.)"""
+
+    protocol_version = "HTTP/1.1"
 
     def send_head(self):
         path = Path(self.translate_path(self.path))
@@ -114,25 +128,26 @@ def gzipped_bytes(path: Path) -> bytes:
     return gzip.compress(path.read_bytes(), compresslevel=6, mtime=0)
 
 
+class KeepAliveServer(http.server.ThreadingHTTPServer):
+    def handle_error(self, request, client_address):
+        if not isinstance(sys.exc_info()[1], ConnectionError):  # a browser closing a kept-alive connection is not
+            super().handle_error(request, client_address)     # an error
+
+
 def serve_gzip(directory: Path):
     handler = functools.partial(GzipHandler, directory=str(directory))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    server = KeepAliveServer(("127.0.0.1", 0), handler)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     return server, f"http://127.0.0.1:{server.server_address[1]}"
 
 
 def new_page(browser, base: str, outside: list[str]):
+    """A fresh context (cold cache) whose requests outside ``base`` are listed in ``outside``. They are seen, not
+    intercepted: routing each request through playwright costs a round trip to this process, which delayed a
+    page's first paint by 150 ms. The machine is offline, so a request outside gets no answer anyway."""
     context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
-
-    def route(route_, request):
-        if request.url.startswith(base) or request.url.startswith("data:"):
-            route_.continue_()
-        else:
-            outside.append(request.url)
-            route_.abort()
-
-    page.route("**/*", route)
+    page.on("request", lambda request: None if request.url.startswith((base, "data:")) else outside.append(request.url))
     return context, page
 
 
@@ -150,7 +165,9 @@ def measure(browser, url: str, base: str) -> dict:
     page.on("requestfinished", finished)
     page.goto(url, wait_until="load")
     page.wait_for_function("() => window.__allAt !== undefined", timeout=60000, polling=50)
-    first_ms, all_ms = page.evaluate("() => [window.__firstAt, window.__allAt]")
+    # (nothing is seen before the first paint: the first screen counts from it at the earliest)
+    first_ms, all_ms = page.evaluate("""() => [Math.max(window.__firstAt, ...performance.getEntriesByType('paint')
+        .filter(e => e.name === 'first-contentful-paint').map(e => e.startTime)), window.__allAt]""")
     page.wait_for_timeout(300)  # late requests (fonts MathJax asks for after typesetting)
     math = page.evaluate("() => document.querySelectorAll('.math').length")
     context.close()

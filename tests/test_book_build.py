@@ -43,14 +43,42 @@ def test_no_page_names_an_outside_resource(built_book):
             offenders[str(path.relative_to(built_book.site))] = hits[:3]
     assert offenders == {}, offenders
     for css in built_book.site.joinpath("_static").rglob("*.css"):
-        if "mathjax" in css.parts:
-            continue
         assert not re.search(r"url\(\s*[\"']?(?:https?:)?//|@import\s+[\"']?(?:https?:)?//", css.read_text(errors="replace")), css
 
 
+def test_a_page_waits_for_one_stylesheet_and_no_script_before_it_is_drawn(built_book):
+    """Each page's head links one stylesheet (the theme's, the extensions' and the book's, bundled in their
+    order, their @imports inlined), and no external script in the head stops the parser (all are deferred),
+    except on the search page (_ext/page_assets.py)."""
+    checked = 0
+    for path in sorted(built_book.site.rglob("*.html")):
+        if "_static" in path.parts or path.name in ("search.html", "index.html"):
+            continue
+        text = path.read_text(encoding="utf-8")
+        head = text[:text.index("</head>")]
+        links = re.findall(r'<link rel="stylesheet"[^>]*href="([^"]+)"', head)
+        name = path.relative_to(built_book.site)
+        assert len(links) == 1 and "rotlib-styles-" in links[0], f"{name}: {links}"
+        bundle = (path.parent / links[0]).resolve()
+        css = bundle.read_text(encoding="utf-8")
+        assert "@import" not in css, f"{bundle.name}: an @import left (a request the first paint would wait for)"
+        for url in set(re.findall(r'url\("([^"]+)"\)', css)):
+            assert url.startswith("data:") or (bundle.parent / url).is_file(), f"{bundle.name}: {url} is not there"
+        for source in stylesheets_of(text):
+            assert (built_book.site / source).is_file(), f"{name}: bundles {source}, which is not in the site"
+            original = (built_book.site / source).read_text(encoding="utf-8")
+            if not re.search(r"url\(|@import|@charset", original):  # taken in as it is: the file as it ends up
+                assert original in css, f"{bundle.name}: holds another version of {source}"
+        blocking = [tag for tag in re.findall(r"<script\b[^>]*\bsrc=[^>]*>", head)
+                    if not re.search(r"\b(?:defer|async)\b|type=\"module\"", tag)]
+        assert blocking == [], f"{name}: scripts that stop the parser: {blocking}"
+        checked += 1
+    assert checked > 20
+
+
 def test_math_is_rendered_in_the_pages(built_book):
-    """Every formula of every page is MathJax's markup, made at build time (its MathML copy for screen
-    readers included); no page loads a TeX engine; the stylesheet's fonts are in the site."""
+    """Every formula of every page is MathJax's SVG, made at build time (its MathML copy for screen readers
+    included); each glyph a page draws is defined in the page; no page loads a TeX engine or a math font."""
     pages = [path for path in built_book.site.rglob("*.html") if "_static" not in path.parts]
     rendered = 0
     for path in pages:
@@ -59,18 +87,25 @@ def test_math_is_rendered_in_the_pages(built_book):
         assert "window.MathJax" not in text and "mathjax/startup.js" not in text, f"{name}: loads MathJax"
         elements = re.findall(r'<(?:span|div) class="[^"]*\bmath notranslate nohighlight"[^>]*>\s*'
                               r'(?:<span class="eqno">.*?</span>)?\s*(.{0,40})', text, re.S)
-        left = [start for start in elements if not start.startswith("<mjx-container")]
-        assert left == [], f"{name}: math left as TeX: {left[:3]}"
+        left = [start for start in elements if not start.startswith('<mjx-container class="MathJax" jax="SVG"')]
+        assert left == [], f"{name}: math left as TeX or not SVG: {left[:3]}"
         assert text.count("<mjx-assistive-mml") == text.count("<mjx-container"), f"{name}: math without MathML"
         if elements:
-            assert '_static/mathjax/chtml.css"' in text, f"{name}: math but no math stylesheet"
+            assert "_static/mathjax/math.css" in stylesheets_of(text), f"{name}: math but no math stylesheet"
+            defined = set(re.findall(r'<path id="(MJX-[^"]+)"', text))
+            drawn = set(re.findall(r'<use\b[^>]*? href="#([^"]+)"', text))
+            assert drawn and drawn <= defined, f"{name}: glyphs drawn but not defined: {sorted(drawn - defined)[:5]}"
         rendered += len(elements)
     assert rendered > 3000  # the book's ~4000 formulas: the check above is not vacuous
     mathjax = built_book.site / "_static" / "mathjax"
-    css = (mathjax / "chtml.css").read_text()
-    fonts = re.findall(r'url\("([^"]+\.woff)"\)', css)
-    assert fonts and all((mathjax / font).is_file() for font in fonts), fonts
-    assert not any(mathjax.rglob("*.js"))  # no engine, no component
+    assert [path.name for path in mathjax.iterdir()] == ["math.css"]  # no engine, no component, no font
+
+
+def stylesheets_of(text: str) -> list[str]:
+    """The stylesheets a page's head links, as files of the site (a bundle lists its sources)."""
+    head = text[:text.index("</head>")]
+    sources = re.findall(r'<link rel="stylesheet"[^>]*data-sources="([^"]*)"', head)
+    return [source for listed in sources for source in listed.split()]
 
 
 def test_rendered_formula_says_what_its_tex_says(built_book):

@@ -40,7 +40,7 @@ def test_page_is_typeset_offline_and_clean(browser_context, site_url, stem):
         untypeset: [...document.querySelectorAll('.math')].filter(e => !e.querySelector('mjx-container'))
                       .map(e => e.textContent.slice(0, 80)),
         containers: document.querySelectorAll('mjx-container').length,
-        errors: [...document.querySelectorAll('mjx-merror, [data-mjx-error]')]
+        errors: [...document.querySelectorAll('mjx-merror, [data-mjx-error], g[data-mml-node="merror"]')]
                       .map(e => e.getAttribute('data-mjx-error') || e.textContent),
     })""")
     assert math_state["untypeset"] == [], f"{stem}: math left untypeset: {math_state['untypeset'][:5]}"
@@ -328,23 +328,63 @@ def test_download_links_return_files(browser_context, site_url, built_pdf):
     assert record.problems() == [], "\n".join(record.problems())
 
 
-def test_math_arrives_rendered_with_its_fonts_from_the_site(browser_context, site_url):
-    """No TeX engine runs in the page: the formulas are MathJax's markup from the build, drawn with MathJax's
-    web fonts, which load from the site (and none fails)."""
-    context, record = browser_context()
+@pytest.mark.parametrize("mode", ["light", "dark"])
+def test_math_arrives_drawn_in_the_text_colour_with_no_engine_and_no_font(browser_context, site_url, mode):
+    """No TeX engine runs in the page and no math font is fetched: each formula is MathJax's SVG from the build,
+    each glyph a <use> of a path the page defines (a missing one would draw nothing), drawn in the colour of
+    the text around it, in light and in dark mode."""
+    context, record = browser_context(color_scheme=mode)
     requested = []
     context.on("request", lambda request: requested.append(request.url))
-    page = first_page_with_math(context, site_url)
-    state = page.evaluate("""async () => {
-        await document.fonts.ready;
-        const faces = [...document.fonts].filter(f => /^MJX(TEX|ZERO)/.test(f.family));
+    page = open_page(context, chapter_url(site_url, "quaternions"))
+    state = page.evaluate("""() => {
+        const uses = [...document.querySelectorAll('mjx-container svg use')];
+        const target = u => document.getElementById((u.getAttribute('href') || '').slice(1));
+        const lost = uses.filter(u => !target(u) || target(u).tagName !== 'path').map(u => u.getAttribute('href'));
+        // a glyph with ink (a space's path is empty) in a formula that is shown has an extent
+        const inked = uses.filter(u => target(u) && target(u).getAttribute('d')
+                                       && u.closest('mjx-container').getClientRects().length > 0);
+        const blank = inked.filter(u => u.getBBox().width === 0).map(u => u.getAttribute('href'));
+        const formula = document.querySelector('#equation-eq-quaternion mjx-container');
+        const drawing = formula.querySelector('svg > g');
+        const box = formula.querySelector('svg').getBoundingClientRect();
         return {engine: typeof window.MathJax,
                 scripts: [...document.scripts].map(s => s.src).filter(s => /mathjax/i.test(s)),
-                loaded: faces.filter(f => f.status === 'loaded').map(f => f.family),
-                failed: faces.filter(f => f.status === 'error').map(f => f.family)};
+                uses: uses.length, inked: inked.length, lost, blank,
+                fill: getComputedStyle(drawing).fill, text: getComputedStyle(formula.closest('div.math')).color,
+                background: getComputedStyle(document.body).backgroundColor, width: box.width, height: box.height};
     }""")
     assert state["engine"] == "undefined" and state["scripts"] == [], state
-    assert {"MJXTEX", "MJXTEX-I"} <= set(state["loaded"]) and state["failed"] == [], state
-    fonts = [url for url in requested if url.endswith(".woff")]
-    assert fonts and all(url.startswith(site_url + "/_static/mathjax/woff-v2/") for url in fonts), fonts
+    assert state["uses"] > 500 and state["lost"] == [], state["lost"][:5]
+    assert state["inked"] > 500 and state["blank"] == [], state["blank"][:5]
+    assert state["fill"] == state["text"], state
+    luminance = sum(int(c) for c in state["fill"][4:-1].split(",")[:3]) / 3
+    assert (luminance > 160) if mode == "dark" else (luminance < 100), state  # light ink on dark, dark on light
+    assert state["width"] > 100 and 10 < state["height"] < 60, state  # one line of a display formula
+    assert not [url for url in requested if "/_static/mathjax/" in url and not url.endswith(".css")], requested
+    assert not [url for url in requested if url.endswith((".woff", ".woff2")) and "rotlib-icons" not in url]
+    assert record.problems() == [], "\n".join(record.problems())
+
+
+@pytest.mark.parametrize("mode", ["light", "dark"])
+def test_the_colour_theme_is_set_once_before_the_page_is_drawn(browser_context, site_url, mode):
+    """The theme is resolved (light or dark, as the system says) by the first script in the head, so the theme's
+    own script later sets the same value: a change of data-theme after the body is parsed restyles every
+    element of the page (_ext/rotlib_book.py, THEME_RESOLVED_EARLY)."""
+    context, record = browser_context(color_scheme=mode)
+    page = context.new_page()
+    page.add_init_script("""(() => {
+        window.__themes = [];
+        new MutationObserver(changes => changes.forEach(c => window.__themes.push(
+            [c.oldValue, document.documentElement.getAttribute('data-theme'), !!document.body])))
+          .observe(document, {subtree: true, attributes: true, attributeFilter: ['data-theme'], attributeOldValue: true});
+        document.addEventListener('DOMContentLoaded', () => { window.__atDomContentLoaded =
+            document.documentElement.getAttribute('data-theme'); });
+    })()""")
+    page.goto(chapter_url(site_url, "gimbal_lock"), wait_until="load")
+    changes = page.evaluate("() => window.__themes.filter(([before, after]) => before !== after)")
+    assert page.evaluate("() => window.__themes.length") > 0  # the observer saw the theme's scripts set it
+    assert page.evaluate("() => document.documentElement.dataset.theme") == mode
+    assert page.evaluate("() => window.__atDomContentLoaded") == mode
+    assert [change for change in changes if change[2]] == [], changes  # no change once the body exists
     assert record.problems() == [], "\n".join(record.problems())

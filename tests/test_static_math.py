@@ -37,11 +37,17 @@ def render_pages(tmp_path: Path, pages: dict[str, str]) -> dict[str, str]:
     for name, text in pages.items():
         (site / name).parent.mkdir(parents=True, exist_ok=True)
         (site / name).write_text(text)
-    out = static_math.render_site_math({site / n: t for n, t in pages.items()}, site, {"tags": "ams"},
-                                       tmp_path / "record.json")
+    out = static_math.render_site_math({site / n: t for n, t in pages.items()}, site, {"tags": "ams"})
     for path, text in out.items():
         path.write_text(text)
     return {path.relative_to(site).as_posix(): text for path, text in out.items()}
+
+
+def glyph_definitions(text: str) -> dict[str, str]:
+    cache = re.search(r'<body><svg id="rotlib-math-glyphs" style="display: none" aria-hidden="true"><defs>(.*?)</defs>'
+                      r'</svg>', text, re.S)
+    assert cache, "the glyphs are not defined at the start of the body"
+    return dict(re.findall(r'<path id="([^"]+)" d="([^"]+)"></path>', cache.group(1)))
 
 
 def test_formulas_become_markup_with_mathml_and_the_page_loads_no_engine(tmp_path):
@@ -49,51 +55,59 @@ def test_formulas_become_markup_with_mathml_and_the_page_loads_no_engine(tmp_pat
         "<p>", inline(r"a &lt; b"), " and ", inline(r"\frac{1}{2}"), "</p>", display(r"\theta^2", "eq-x"))})
     text = out["chapters/a.html"]
     assert "window.MathJax" not in text and "startup.js" not in text
-    assert '<link rel="stylesheet" type="text/css" href="../_static/mathjax/chtml.css" />' in text
-    assert re.search(r'<link rel="preload" as="font"[^>]*href="\.\./_static/mathjax/woff-v2/MathJax_Main-Regular\.woff"',
-                     text)
+    assert '<link rel="stylesheet" type="text/css" href="../_static/mathjax/math.css" />' in text
+    assert "woff" not in text  # drawn with paths: no web font
     assert mathml(text) == [
         '<mathxmlns="http://www.w3.org/1998/Math/MathML"><mi>a</mi><mo>&lt;</mo><mi>b</mi></math>',
         '<mathxmlns="http://www.w3.org/1998/Math/MathML"><mfrac><mn>1</mn><mn>2</mn></mfrac></math>',
         '<mathxmlns="http://www.w3.org/1998/Math/MathML"display="block"><msup><mi>\u03b8</mi><mn>2</mn></msup></math>',
     ]
-    assert '<span class="eqno">(1)' in text and '<mjx-container class="MathJax" jax="CHTML" display="true"' in text
+    assert '<span class="eqno">(1)' in text and '<mjx-container class="MathJax" jax="SVG" display="true"' in text
     assert r"\(" not in text and r"\[" not in text
+    assert text.count('aria-hidden="true"><g stroke="currentColor" fill="currentColor"') == 3  # drawn in the text colour
 
 
-def test_stylesheet_holds_the_glyphs_used_and_its_fonts_exist(tmp_path):
-    render_pages(tmp_path, {"p.html": page_with(inline(r"\mathbb{R}^3 \ni \boldsymbol{\omega}"))})
-    mathjax = tmp_path / "site" / "_static" / "mathjax"
-    css = (mathjax / "chtml.css").read_text()
-    assert ".mjx-c211D.TEX-A" in css or "mjx-c.mjx-c211D.TEX-A" in css  # the double-struck R, from AMS
+def test_each_page_defines_exactly_the_glyphs_it_draws(tmp_path):
+    out = render_pages(tmp_path, {"a.html": page_with(inline(r"\mathbb{R}^3 \ni \boldsymbol{\omega}")),
+                                  "b.html": page_with(display(r"\left[\begin{matrix}a\\b\\c\\d\end{matrix}\right]")),
+                                  "c.html": page_with("<p>no math</p>")})
+    for name in ("a.html", "b.html"):
+        defined = glyph_definitions(out[name])
+        used = re.findall(r'<use\b[^>]*? href="#([^"]+)"', out[name])
+        assert used and set(used) == set(defined), name  # each glyph drawn is defined, and nothing more
+        assert len(re.findall(r'<path id=', out[name])) == len(defined)  # once
+    # MathJax's font variants: the double-struck R (TEX-D), the bold italic omega (TEX-BI); the tall
+    # bracket of b is built from the size-4 font's pieces (TEX-S4)
+    assert {"MJX-TEX-D-211D", "MJX-TEX-BI-1D74E"} <= set(glyph_definitions(out["a.html"]))
+    assert any(glyph.startswith("MJX-TEX-S4-") for glyph in glyph_definitions(out["b.html"]))
+    assert "rotlib-math-glyphs" not in out["c.html"]  # a page without math carries no glyphs
+    assert "xlink" not in out["a.html"] and "data-c=" not in out["a.html"]  # only what the browser needs
+
+
+def test_the_stylesheet_styles_svg_math_and_its_glyph_stroke(tmp_path):
+    render_pages(tmp_path, {"p.html": page_with(inline("x"))})
+    css = (tmp_path / "site" / "_static" / "mathjax" / "math.css").read_text()
+    assert 'mjx-container[jax="SVG"]' in css and "mjx-assistive-mml" in css
+    assert re.search(r'mjx-container\[jax="SVG"\] use \{\s*stroke-width: 3;', css)  # glyphs thickened as MathJax does
+    assert [p.name for p in (tmp_path / "site" / "_static" / "mathjax").iterdir()] == ["math.css"]
+
+
+def test_the_printed_book_gets_chtml_with_its_fonts(tmp_path):
+    """The singlehtml build that is printed to PDF: CHTML drawn with MathJax's fonts (a PDF embeds a font once,
+    an SVG path each time it is drawn), no glyph paths in the page, each font the stylesheet names in place."""
+    site = tmp_path / "site"
+    site.mkdir()
+    page = site / "book.html"
+    out = static_math.render_site_math({page: page_with(inline(r"\mathbb{R}^3 \ni \omega"))}, site, {}, "chtml")[page]
+    assert '<mjx-container class="MathJax" jax="CHTML"' in out and "rotlib-math-glyphs" not in out
+    assert len(mathml(out)) == 1
+    mathjax = site / "_static" / "mathjax"
+    css = (mathjax / "math.css").read_text()
     assert "font-size: calc(1ex / 0.442)" in css  # formulas match the x-height of the text around them
-    for font in re.findall(r'url\("([^"]+\.woff)"\)', css):
-        assert (mathjax / font).is_file(), font
-
-
-def test_fonts_keep_exactly_the_glyphs_the_stylesheet_draws(tmp_path):
-    from fontTools.ttLib import TTFont
-
-    render_pages(tmp_path, {"p.html": page_with(inline(r"\mathbb{R}^3 \ni \boldsymbol{\omega} = \hat{x} \times y"),
-                                                display(r"\left[\begin{matrix}a\\b\\c\\d\end{matrix}\right]"))})
-    mathjax = tmp_path / "site" / "_static" / "mathjax"
-    css = (mathjax / "chtml.css").read_text()
-    drawn = static_math.characters_drawn(css)
-    assert {ord("R"), ord("a"), ord("="), ord("^")} <= drawn  # "^": the glyph of the hat accent
-    source = static_math.mathjax_source() / "output" / "chtml" / "fonts" / "woff-v2"
-    written = sorted((mathjax / "woff-v2").glob("*.woff"))
-    assert {path.name for path in written} >= {"MathJax_Main-Regular.woff", "MathJax_AMS-Regular.woff",
-                                                "MathJax_Size4-Regular.woff", "MathJax_Zero.woff"}
-    for path in written:
-        original = set(TTFont(source / path.name).getBestCmap() or {})
-        kept = set(TTFont(path).getBestCmap() or {})
-        if path.name == static_math.WHOLE_FONT:
-            assert kept == original
-        else:
-            assert kept >= original & drawn, (path.name, (original & drawn) - kept)  # no glyph the math draws is lost
-            # the rest is dropped (a few stay as parts of kept glyphs, such as a space or a composite's base)
-            assert len(kept - drawn) <= 4, (path.name, kept - drawn)
-            assert path.stat().st_size < (source / path.name).stat().st_size, path.name
+    fonts = re.findall(r'url\("([^"]+\.woff)"\)', css)
+    assert "woff-v2/MathJax_AMS-Regular.woff" in fonts and all((mathjax / font).is_file() for font in fonts)
+    with pytest.raises(ValueError, match="output must be"):
+        static_math.render_site_math({page: page_with(inline("x"))}, site, {}, "png")
 
 
 def test_a_formula_mathjax_cannot_read_fails_the_build_naming_it(tmp_path):
@@ -108,13 +122,11 @@ def test_math_in_a_form_it_does_not_know_is_an_error_not_left_as_tex(tmp_path):
         render_pages(tmp_path, {"p.html": page_with('<span class="math notranslate nohighlight">$x$</span>')})
 
 
-def test_an_incremental_build_keeps_the_glyphs_of_pages_it_did_not_rewrite(tmp_path):
+def test_an_incremental_build_leaves_rendered_pages_as_they_are(tmp_path):
     render_pages(tmp_path, {"a.html": page_with(inline(r"\mathfrak{so}")), "b.html": page_with(inline("y"))})
-    css = lambda: (tmp_path / "site" / "_static" / "mathjax" / "chtml.css").read_text()  # noqa: E731
-    assert "TEX-FR" in css()
-    already = (tmp_path / "site" / "a.html").read_text()  # rendered: no TeX left in it
+    already = (tmp_path / "site" / "a.html").read_text()  # rendered: no TeX left in it, its glyphs in it
     out = render_pages(tmp_path, {"a.html": already, "b.html": page_with(inline("z"))})
-    assert out["a.html"] == already and "TEX-FR" in css()  # a's fraktur glyphs are still styled
-    (tmp_path / "record.json").unlink()
-    with pytest.raises(static_math.MathError, match="build anew"):
-        render_pages(tmp_path, {"a.html": already})
+    assert out["a.html"] == already and already.count("rotlib-math-glyphs") == 1
+    assert "MJX-TEX-I-1D467" in glyph_definitions(out["b.html"])  # z, rendered anew
+    with pytest.raises(static_math.MathError, match="rendered math and TeX"):
+        render_pages(tmp_path, {"a.html": already.replace("</body>", inline("w") + "</body>")})

@@ -447,7 +447,7 @@ def print_book(page_file: Path, pdf: Path, info: dict) -> Layout:
             wait_for_math(page, timeout_ms=NAVIGATION_TIMEOUT_MS)
             untypeset = page.evaluate("() => [...document.querySelectorAll('.math')]"
                                       ".filter(e => !e.querySelector('mjx-container')).length"
-                                      " + document.querySelectorAll('mjx-merror').length")
+                                      " + document.querySelectorAll('mjx-merror, g[data-mml-node=\"merror\"]').length")
             if untypeset:
                 raise RuntimeError(f"{untypeset} formulas were not typeset (or have TeX errors): not printing")
             page.evaluate("() => Promise.all([...document.images].map(i => i.decode().catch(() => null)))")

@@ -37,7 +37,7 @@ def wait_for_math(page, timeout_ms: int = 15000) -> bool:
     """Wait until the page's math is ready to read; False if the page holds no math.
 
     The math arrives rendered (made when the site is built, _ext/static_math.py); _static/rotlib-math.js's
-    ``rotlibMath.done`` resolves once MathJax's fonts are in and wide formulas are marked."""
+    ``rotlibMath.done`` resolves once wide formulas are measured and marked."""
     if not page.evaluate(f"() => !!document.querySelector('{MATH_ELEMENT}')"):
         return False
     page.wait_for_function("() => window.rotlibMath && window.rotlibMath.done", timeout=timeout_ms)
