@@ -15,6 +15,10 @@ per host) that is four or five round trips before the page can be drawn.
   parsing, before DOMContentLoaded: every one of them waits for DOMContentLoaded anyway) and inlines the
   one that an inline script needs during parsing (``documentation_options.js``: ``DOCUMENTATION_OPTIONS``).
 
+- :func:`lazy_images` lets the browser fetch a figure when it comes near the screen (``loading="lazy"``),
+  not with the scripts the page needs to start (a chapter's figures are up to 100 KB), and gives it its
+  pixel size (``width``/``height``) so that the text below does not move when it arrives.
+
 The search page is left as it is: its scripts (searchtools.js, the index) come after the book's, whose
 start-up expects them to have run.
 """
@@ -36,6 +40,7 @@ CHARSET = re.compile(r'@charset\s+"[^"]*";')
 HEAD_END = "</head>"
 PLAIN_SCRIPT = re.compile(r'<script (?![^>]*\b(?:defer|async|type)\b)([^>]*?)src="([^"]+)"([^>]*)></script>')
 OPTIONS_SCRIPT = "documentation_options.js"
+IMAGE = re.compile(r"<img\b[^>]*>")
 
 
 class AssetError(RuntimeError):
@@ -128,3 +133,28 @@ def defer_scripts(page: Path, text: str, site: Path) -> str:
         return f'<script defer {before}src="{src}"{after}></script>'
 
     return PLAIN_SCRIPT.sub(defer, head) + text[head_end:]
+
+
+def lazy_images(page: Path, text: str, site: Path) -> str:
+    """Each <img> of the page's body fetched lazily, with its pixel size (see the module's text)."""
+    from PIL import Image
+
+    body = text.find("<body")
+    if body < 0:
+        return text
+
+    def lazy(match: re.Match) -> str:
+        tag = match.group(0)
+        if re.search(r"\sloading=", tag):
+            return tag
+        extra = ' loading="lazy" decoding="async"'
+        src = re.search(r'\ssrc="([^"]+)"', tag)
+        if src and not re.search(r"\s(?:width|height)=", tag) and not src.group(1).startswith(("data:", "http")):
+            path = (page.parent / html.unescape(src.group(1)).split("?", 1)[0]).resolve()
+            if path.suffix.lower() in (".png", ".jpg", ".jpeg", ".webp", ".gif") and path.is_file():
+                with Image.open(path) as image:
+                    extra += f' width="{image.width}" height="{image.height}"'
+        closing = " />" if tag.endswith("/>") else ">"
+        return tag[:-len(closing.strip())].rstrip() + extra + closing
+
+    return text[:body] + IMAGE.sub(lazy, text[body:])

@@ -348,6 +348,26 @@ THEME_RESOLVED_EARLY = ('document.documentElement.dataset.theme = document.docum
                         ' ? (matchMedia("(prefers-color-scheme: dark)").matches ? "dark" : "light")'
                         ' : document.documentElement.dataset.mode;')
 
+# The theme writes the page's table of contents (the right-hand column) after the article, so on a long chapter
+# it appeared only once the whole article was parsed (a second after the article's first screen). It goes
+# before the article in the HTML, and rotlib-book.css (`order`) keeps it on the right.
+PAGE_TOC = '<div id="pst-secondary-sidebar" class="bd-sidebar-secondary'
+ARTICLE_CONTAINER = '<div class="bd-article-container">'
+DIV_TAG = re.compile(r"<div\b|</div>")
+
+
+def page_toc_first(text: str) -> str:
+    start, article = text.find(PAGE_TOC), text.find(ARTICLE_CONTAINER)
+    if start < 0 or article < 0 or start < article:
+        return text
+    depth = 0
+    for tag in DIV_TAG.finditer(text, start):
+        depth += 1 if tag.group(0) == "<div" else -1
+        if depth == 0:
+            end = tag.end()
+            return text[:article] + text[start:end] + "\n" + text[article:start] + text[end:]
+    raise ValueError("the page's table of contents has no end")
+
 @functools.lru_cache(maxsize=1)
 def solid_icons() -> dict[str, tuple[int, int, str]]:
     """Font Awesome's free solid icons, from the theme's fontawesome.js: name -> (width, height, SVG path)."""
@@ -400,6 +420,7 @@ def lighten_page(text: str, search_page: bool) -> str:
     text = text.replace(f"<summary{TOGGLE_SUMMARY_LABEL}>", "<summary>")
     text = BRACKET_BEFORE_MATH.sub(r'<span class="rotlib-nobreak">\1\2</span>', text)
     text = text.replace(THEME_FIRST_SCRIPT, THEME_RESOLVED_EARLY)
+    text = page_toc_first(text)
     return SEARCH_BUTTON_LABEL.sub(r"\1", text)
 
 
@@ -480,7 +501,8 @@ def lighten_site(app, exception):
     rendered = static_math.render_site_math(lighter, site, tex_options, output)
     if app.builder.name == "html":  # the published site (the printable page is printed here, not fetched)
         search = site / "search.html"
-        rendered = {page: text if page == search else page_assets.defer_scripts(page, text, site)
+        rendered = {page: page_assets.lazy_images(page, text if page == search else
+                                                  page_assets.defer_scripts(page, text, site), site)
                     for page, text in rendered.items()}
         rendered = page_assets.bundle_stylesheets(rendered, site)
     for page, text in rendered.items():

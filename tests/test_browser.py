@@ -47,8 +47,11 @@ def test_page_is_typeset_offline_and_clean(browser_context, site_url, stem):
     assert math_state["errors"] == [], f"{stem}: MathJax errors: {math_state['errors'][:5]}"
     if math_state["sources"]:
         assert math_state["containers"] >= math_state["sources"]
-    images = page.evaluate("() => [...document.images].map(i => ({src: i.getAttribute('src'), alt: i.alt,"
-                           " ok: i.complete && i.naturalWidth > 0}))")
+    # (figures load lazily, when they come near the screen: each is asked for now)
+    images = page.evaluate("async () => { for (const i of document.images) { i.loading = 'eager';"
+                           " await i.decode().catch(() => null); }"
+                           " return [...document.images].map(i => ({src: i.getAttribute('src'), alt: i.alt,"
+                           " ok: i.complete && i.naturalWidth > 0})); }")
     assert [i["src"] for i in images if not i["alt"].strip()] == [], f"{stem}: images without alt text"
     assert [i["src"] for i in images if not i["ok"]] == [], f"{stem}: images that did not load"
     assert record.problems() == [], f"{stem}: " + "\n".join(record.problems())
@@ -123,6 +126,7 @@ READABILITY_JS = """async () => {
     };
     const out = [];
     for (const img of document.querySelectorAll('.cell_output img, figure img, img.rotlib-figure')) {
+        img.loading = 'eager';  // (figures load lazily, when they come near the screen)
         await img.decode().catch(() => null);
         const w = Math.min(img.naturalWidth, 400), h = Math.min(img.naturalHeight, 400);
         if (!w || !h) { out.push({src: img.src, error: 'not loaded'}); continue; }
@@ -387,4 +391,22 @@ def test_the_colour_theme_is_set_once_before_the_page_is_drawn(browser_context, 
     assert page.evaluate("() => document.documentElement.dataset.theme") == mode
     assert page.evaluate("() => window.__atDomContentLoaded") == mode
     assert [change for change in changes if change[2]] == [], changes  # no change once the body exists
+    assert record.problems() == [], "\n".join(record.problems())
+
+
+def test_page_contents_come_before_the_article_yet_stand_on_its_right(browser_context, site_url):
+    """The page's table of contents is drawn with the first screen (it comes before the article in the HTML,
+    _ext/rotlib_book.py page_toc_first), and still stands in the right-hand column, level with the article."""
+    context, record = browser_context(viewport={"width": 1280, "height": 800})
+    page = open_page(context, chapter_url(site_url, "quaternions"))
+    state = page.evaluate("""() => {
+        const toc = document.querySelector('#pst-secondary-sidebar'), article = document.querySelector('article');
+        const a = article.getBoundingClientRect(), t = toc.getBoundingClientRect();
+        return {before: !!(toc.compareDocumentPosition(article) & Node.DOCUMENT_POSITION_FOLLOWING),
+                tocLeft: t.left, articleRight: a.right, tocTop: t.top, articleTop: a.top,
+                links: [...toc.querySelectorAll('nav a')].map(l => l.getAttribute('href'))};
+    }""")
+    assert state["before"], state
+    assert state["tocLeft"] >= state["articleRight"] - 1 and abs(state["tocTop"] - state["articleTop"]) < 80, state
+    assert "#hamilton-s-rules" in state["links"] and "#exercises" in state["links"], state
     assert record.problems() == [], "\n".join(record.problems())

@@ -119,3 +119,25 @@ def test_head_scripts_are_deferred_in_order_and_the_options_inlined(tmp_path):
     assert "documentation_options.js" not in head
     assert "<script>let toggleHintShow = 'Click to show';</script>" in head  # inline scripts as they were
     assert body == '<body><script src="../_static/in-body.js"></script></body></html>'  # the body is not touched
+
+
+def test_figures_load_lazily_with_their_pixel_size(tmp_path):
+    from PIL import Image
+
+    site = tmp_path / "site"
+    (site / "_images").mkdir(parents=True)
+    Image.new("RGB", (612, 380), "white").save(site / "_images" / "fig.png")
+    page = site / "chapters" / "a.html"
+    text = ('<html><head><link rel="icon" href="x.png"></head><body>'
+            '<img alt="A figure" src="../_images/fig.png" />'
+            '<img alt="Sized" src="../_images/fig.png" width="100" />'
+            '<img alt="Eager" src="../_images/fig.png" loading="eager">'
+            '<img alt="Inline" src="data:image/png;base64,AAAA"></body></html>')
+    out = page_assets.lazy_images(page, text, site)
+    images = re.findall(r"<img\b[^>]*>", out)
+    assert images[0] == ('<img alt="A figure" src="../_images/fig.png" loading="lazy" decoding="async" '
+                         'width="612" height="380" />')
+    assert images[1] == '<img alt="Sized" src="../_images/fig.png" width="100" loading="lazy" decoding="async" />'
+    assert images[2] == '<img alt="Eager" src="../_images/fig.png" loading="eager">'  # a choice made is kept
+    assert images[3] == '<img alt="Inline" src="data:image/png;base64,AAAA" loading="lazy" decoding="async">'
+    assert out.startswith('<html><head><link rel="icon" href="x.png"></head>')  # the head is not touched
