@@ -357,6 +357,7 @@ DIV_TAG = re.compile(r"<div\b|</div>")
 
 
 def page_toc_first(text: str) -> str:
+    """The page with its table of contents moved to just before the article's container."""
     start, article = text.find(PAGE_TOC), text.find(ARTICLE_CONTAINER)
     if start < 0 or article < 0 or start < article:
         return text
@@ -367,6 +368,7 @@ def page_toc_first(text: str) -> str:
             end = tag.end()
             return text[:article] + text[start:end] + "\n" + text[article:start] + text[end:]
     raise ValueError("the page's table of contents has no end")
+
 
 @functools.lru_cache(maxsize=1)
 def solid_icons() -> dict[str, tuple[int, int, str]]:

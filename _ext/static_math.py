@@ -44,7 +44,7 @@ DISPLAY = re.compile(r'(<div class="(?:output text_latex )?math notranslate nohi
 MATH_ELEMENT = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"')
 RENDERED = re.compile(r'<(?:span|div) class="[^"]*\bmath\b[^"]*"[^>]*>\s*(?:<span class="eqno">.*?</span>)?\s*'
                       r'<mjx-container', re.S)
-GLYPH_USE = re.compile(r'<use\b[^>]*? href="#([^"]+)"')
+GLYPH_USE = re.compile(r'<use\b[^>]*? href="#(MJX-[^"]+)"')  # MathJax's glyph ids (its fonts' MJX-TEX-...)
 BODY = re.compile(r"<body\b[^>]*>")
 MATHJAX_CONFIG = re.compile(r'\s*<script>window\.MathJax = .*?</script>', re.S)
 MATHJAX_SCRIPT = re.compile(r'\s*<script defer="defer" src="([^"]*)_static/mathjax/startup\.js[^"]*"></script>')
@@ -122,7 +122,7 @@ def head_links(root: str) -> str:
 
 
 def replace_mathjax_script(text: str) -> str:
-    """Sphinx's MathJax configuration and script out; the rendered math's stylesheet and fonts in."""
+    """Sphinx's MathJax configuration and script out; the rendered math's stylesheet in."""
     text = MATHJAX_CONFIG.sub("", text)
     match = MATHJAX_SCRIPT.search(text)
     if match is None:
