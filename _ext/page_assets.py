@@ -47,12 +47,16 @@ class AssetError(RuntimeError):
     """A stylesheet a page links that is not in the site, or an @import that cannot be inlined."""
 
 
+def linked_path(page: Path, href: str) -> Path:
+    """The file that ``href`` (relative to ``page``, maybe with ?v=... or #...) names."""
+    return (page.parent / href.split("?", 1)[0].split("#", 1)[0]).resolve()
+
+
 def site_path(page: Path, site: Path, href: str) -> Path:
-    """The file in the site that ``href`` (relative to ``page``, maybe with ?v=...) names."""
-    relative = href.split("?", 1)[0].split("#", 1)[0]
-    path = (page.parent / relative).resolve()
+    """The file in the site that ``href`` names (see :func:`linked_path`); one outside the site is an error."""
+    path = linked_path(page, href)
     if site.resolve() not in path.parents:
-        raise AssetError(f"{page.relative_to(site)}: stylesheet outside the site: {href}")
+        raise AssetError(f"{page.relative_to(site)}: a file outside the site: {href}")
     return path
 
 
@@ -127,7 +131,7 @@ def defer_scripts(page: Path, text: str, site: Path) -> str:
 
     def defer(match: re.Match) -> str:
         before, src, after = match.groups()
-        if src.split("?", 1)[0].endswith("/" + OPTIONS_SCRIPT) or src.split("?", 1)[0] == OPTIONS_SCRIPT:
+        if linked_path(page, src).name == OPTIONS_SCRIPT:
             options = site_path(page, site, src).read_text(encoding="utf-8").strip()
             return f"<script>{options}</script>"
         return f'<script defer {before}src="{src}"{after}></script>'
@@ -150,7 +154,7 @@ def lazy_images(page: Path, text: str, site: Path) -> str:
         extra = ' loading="lazy" decoding="async"'
         src = re.search(r'\ssrc="([^"]+)"', tag)
         if src and not re.search(r"\s(?:width|height)=", tag) and not src.group(1).startswith(("data:", "http")):
-            path = (page.parent / html.unescape(src.group(1)).split("?", 1)[0]).resolve()
+            path = linked_path(page, html.unescape(src.group(1)))
             if path.suffix.lower() in (".png", ".jpg", ".jpeg", ".webp", ".gif") and path.is_file():
                 with Image.open(path) as image:
                     extra += f' width="{image.width}" height="{image.height}"'
