@@ -163,8 +163,13 @@ def measure(browser, url: str, base: str) -> dict:
         resources.append((sizes["responseBodySize"] + sizes["responseHeadersSize"], request.url))
 
     page.on("requestfinished", finished)
+    # the browser's own count of its style and layout work (CPU time, far less noisy than the clock on a
+    # shared machine): what a page costs to lay out, beside when it appears
+    session = context.new_cdp_session(page)
+    session.send("Performance.enable")
     page.goto(url, wait_until="load")
     page.wait_for_function("() => window.__allAt !== undefined", timeout=60000, polling=50)
+    metrics = {m["name"]: m["value"] for m in session.send("Performance.getMetrics")["metrics"]}
     # (nothing is seen before the first paint: the first screen counts from it at the earliest)
     first_ms, all_ms = page.evaluate("""() => [Math.max(window.__firstAt, ...performance.getEntriesByType('paint')
         .filter(e => e.name === 'first-contentful-paint').map(e => e.startTime)), window.__allAt]""")
@@ -175,7 +180,8 @@ def measure(browser, url: str, base: str) -> dict:
     return {"bytes": sum(size for size, _ in resources), "requests": len(resources),
             "heaviest": heaviest[0], "heaviest_url": heaviest[1].removeprefix(base).split("?")[0],
             "search_index": any("searchindex.js" in u for _, u in resources),
-            "first_s": first_ms / 1000, "all_s": all_ms / 1000, "math": math, "outside": outside}
+            "first_s": first_ms / 1000, "all_s": all_ms / 1000, "math": math, "outside": outside,
+            "style_ms": metrics["RecalcStyleDuration"] * 1000, "layout_ms": metrics["LayoutDuration"] * 1000}
 
 
 def measure_throttled(browser, url: str, base: str, attempts: int = 3) -> float:
@@ -228,6 +234,8 @@ def run(site: Path, runs: int) -> list[dict]:
                              "stem": stem, "first_s": statistics.median(s["first_s"] for s in samples),
                              "first_max_s": max(s["first_s"] for s in samples),
                              "all_s": statistics.median(s["all_s"] for s in samples),
+                             "style_ms": statistics.median(s["style_ms"] for s in samples),
+                             "layout_ms": statistics.median(s["layout_ms"] for s in samples),
                              "dcl_s": statistics.median(dcl), "dcl_max_s": max(dcl),
                              "outside": sorted({u for s in samples for u in s["outside"]})})
             browser.close()
@@ -254,7 +262,9 @@ def compare(site: Path, other: Path, runs: int, stems: list[str]) -> str:
                         samples[i].append((measure(browser, url, base), measure_throttled(browser, url, base)))
                 rows.append((stem, *[(statistics.median(m["first_s"] for m, _ in samples[i]),
                                       statistics.median(m["all_s"] for m, _ in samples[i]),
-                                      statistics.median(d for _, d in samples[i]), samples[i][0][0]["bytes"])
+                                      statistics.median(d for _, d in samples[i]), samples[i][0][0]["bytes"],
+                                      statistics.median(m["style_ms"] for m, _ in samples[i]),
+                                      statistics.median(m["layout_ms"] for m, _ in samples[i]))
                                      for i in (0, 1)]))
             browser.close()
     finally:
@@ -263,10 +273,12 @@ def compare(site: Path, other: Path, runs: int, stems: list[str]) -> str:
     lines = [f"This site against `{other}`, measured in turns ({runs} runs each, medians), so that the load of "
              "the machine weighs on both alike. Same measures as the table above.", "",
              "| page | KiB this / other | first screen s this / other | all math s this / other "
-             "| DCL 10 Mbit s this / other |", "|---|---:|---:|---:|---:|"]
+             "| DCL 10 Mbit s this / other | style ms this / other | layout ms this / other |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     for stem, this, that in rows:
         lines.append(f"| {stem} | {this[3] / 1024:.0f} / {that[3] / 1024:.0f} | {this[0]:.2f} / {that[0]:.2f} "
-                     f"| {this[1]:.2f} / {that[1]:.2f} | {this[2]:.2f} / {that[2]:.2f} |")
+                     f"| {this[1]:.2f} / {that[1]:.2f} | {this[2]:.2f} / {that[2]:.2f} "
+                     f"| {this[4]:.0f} / {that[4]:.0f} | {this[5]:.0f} / {that[5]:.0f} |")
     lines += ["", site_report.machine_line()]
     return "\n".join(lines)
 
@@ -281,16 +293,19 @@ def table(rows: list[dict], runs: int) -> str:
              "*First screen*: median (worst) time from navigation start until every formula starting in the first "
              "viewport is typeset. *All math*: until every formula of the page is typeset. *DCL 10 Mbit*: "
              "DOMContentLoaded, median (worst), with Chromium's network emulation at 10 Mbit/s, 40 ms latency. "
+             "*Style*, *layout*: the browser's own count of the time it spent computing styles and laying out, from "
+             "navigation until all math is drawn (median; CPU work, far steadier than the clock on a shared machine). "
              f"Targets: <= {TARGETS['page_kib']} KiB per page, no resource > {TARGETS['resource_kib']} KiB, first "
              f"screen <= {TARGETS['first_screen_s']} s, DCL <= {TARGETS['dcl_throttled_s']} s.", "",
              "| page | KiB | requests | heaviest resource (KiB) | search index loaded | formulas "
-             "| first screen s | all math s | DCL 10 Mbit s | outside requests |",
-             "|---|---:|---:|---|---|---:|---:|---:|---:|---:|"]
+             "| first screen s | all math s | DCL 10 Mbit s | style ms | layout ms | outside requests |",
+             "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['stem']} | {r['bytes'] / 1024:.0f} | {r['requests']} | {r['heaviest_url']} "
                      f"({r['heaviest'] / 1024:.0f}) | {'yes' if r['search_index'] else 'no'} | {r['math']} "
                      f"| {r['first_s']:.2f} ({r['first_max_s']:.2f}) | {r['all_s']:.2f} "
-                     f"| {r['dcl_s']:.2f} ({r['dcl_max_s']:.2f}) | {len(r['outside'])} |")
+                     f"| {r['dcl_s']:.2f} ({r['dcl_max_s']:.2f}) | {r['style_ms']:.0f} | {r['layout_ms']:.0f} "
+                     f"| {len(r['outside'])} |")
     page_kib = max(r["bytes"] for r in rows) / 1024
     resource_kib = max(r["heaviest"] for r in rows) / 1024
     first = max(r["first_max_s"] for r in rows)

@@ -230,6 +230,27 @@ def test_every_formula_has_a_text_form_before_and_after_typesetting(browser_cont
     assert page.evaluate("() => document.querySelectorAll('mjx-container').length") > 100
 
 
+@pytest.mark.parametrize("stem", ["quaternions", "averaging"])
+def test_the_accessibility_tree_holds_every_shown_formula_as_mathml(browser_context, site_url, stem):
+    """What a screen reader gets is the browser's accessibility tree, not the DOM: every formula the page shows
+    must be a MathML node there, with each identifier of its MathML copy. (Hiding the copies from layout with
+    content-visibility or display: contents empties the tree of mathematics while the DOM looks the same.)"""
+    context, _ = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/{stem}.html")
+    shown = page.evaluate("""() => {
+        const shown = [...document.querySelectorAll('mjx-assistive-mml math')].filter(m => m.checkVisibility());
+        return {math: shown.length, identifiers: shown.reduce((n, m) => n + m.querySelectorAll('mi').length, 0)};
+    }""")
+    session = context.new_cdp_session(page)
+    roles: dict[str, int] = {}
+    for node in session.send("Accessibility.getFullAXTree")["nodes"]:
+        if not node.get("ignored"):
+            role = node.get("role", {}).get("value")
+            roles[role] = roles.get(role, 0) + 1
+    assert shown["math"] > 100 and shown["identifiers"] > shown["math"]
+    assert (roles.get("MathMLMath", 0), roles.get("MathMLIdentifier", 0)) == (shown["math"], shown["identifiers"])
+
+
 def test_figures_have_real_alt_texts(browser_context, site_url):
     context, _ = browser_context(viewport=DESKTOP)
     weak = []

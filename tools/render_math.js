@@ -31,6 +31,11 @@ const STYLED_NODES = new Set(["mtable", "merror", "maction"]);
 // MathJax's stylesheet thickens glyphs by a stroke (use[data-c]); data-c is dropped, so the rule names <use>
 // (in the SVG output, only glyphs are <use> elements).
 const GLYPH_STROKE = '\nmjx-container[jax="SVG"] use {\n  stroke-width: 3;\n}\n';
+// The MathML copy is clipped to nothing on screen, yet Chromium lays it out as mathematics: half of a chapter's
+// layout time (Averaging, to its load: 243 ms with the copies, 109 ms without). Laid out as plain inline boxes
+// it takes 196 ms, and the accessibility tree is the same, node for node: its roles and names come from the
+// elements, not from their boxes (tests/test_site_a11y.py reads the tree).
+const ASSISTIVE_AS_TEXT = '\nmjx-assistive-mml math, mjx-assistive-mml math * {\n  display: inline !important;\n}\n';
 
 function slim(adaptor, node) {
   if (adaptor.kind(node) === "#text" || adaptor.kind(node) === "#comment") {
@@ -130,8 +135,8 @@ readStdin().then((text) => {
         glyphs[adaptor.getAttribute(glyph, "id")] = adaptor.getAttribute(glyph, "d");
       }
     }
-    const css = svg ? adaptor.textContent(MathJax.svgStylesheet()) + GLYPH_STROKE
-                    : adaptor.textContent(MathJax.chtmlStylesheet());
+    const css = (svg ? adaptor.textContent(MathJax.svgStylesheet()) + GLYPH_STROKE
+                     : adaptor.textContent(MathJax.chtmlStylesheet())) + ASSISTIVE_AS_TEXT;
     process.stdout.write(JSON.stringify({html, glyphs, css, errors, version: MathJax.version}));
   });
 }).catch((error) => {
