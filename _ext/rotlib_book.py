@@ -512,6 +512,26 @@ def lighten_site(app, exception):
             page.write_text(text, encoding="utf-8")
 
 
+def stale_static_files(app, env, added, changed, removed):
+    """Every document, when a file of the book's own ``_static/`` differs from the site's copy.
+
+    Sphinx copies the static files only when it writes a page: with no document out of date it stops before
+    that, and a changed script or stylesheet never reached the site. (Every page, not one: each links the
+    file with a ``?v=`` checksum of its content.)"""
+    if app.builder.format != "html":
+        return []
+    source, copy = Path(app.srcdir) / "_static", Path(app.outdir) / "_static"
+    if not source.is_dir() or not copy.is_dir():
+        return []
+    for path in source.rglob("*"):
+        if path.is_file() and not path.name.startswith("."):
+            built = copy / path.relative_to(source)
+            if not built.is_file() or built.read_bytes() != path.read_bytes():
+                LOGGER.info(f"rotlib_book: {path.relative_to(app.srcdir)} changed: every page is written again")
+                return sorted(env.found_docs)
+    return []
+
+
 def share_html_visitors(app):
     """singlehtml/dirhtml use the html visitors of extensions that registered only ``html=`` ones.
 
@@ -536,6 +556,7 @@ def setup(app):
     # copy their stylesheets then).
     app.connect("build-finished", lighten_site, priority=900)
     app.connect("build-finished", write_answers)
+    app.connect("env-get-outdated", stale_static_files)
     app.connect("env-purge-doc", purge_answers)
     app.connect("env-merge-info", merge_answers)
     # A new version of this file, or of what it does to every page when the build ends (the math renderer, the

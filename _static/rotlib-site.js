@@ -64,7 +64,8 @@
     var last = null;
     document.addEventListener("click", function (event) {
       var button = event.target.closest ? event.target.closest(FOCUS_KEEPERS) : null;
-      if (!button) { return; }
+      // (a click passed on to a hidden button, see forwardSidebarToggles: the reader pressed another one)
+      if (!button || !button.getClientRects().length) { return; }
       last = button;
       setTimeout(function () {
         var active = document.activeElement;
@@ -80,6 +81,26 @@
         if (!active || active === document.body) { target.focus(); }
       }, 0);
     }, true);
+  }
+
+  /* Each sidebar has two buttons: one in the top bar, one in the article's header. Both themes' scripts bind
+   * the first in the page (document.querySelector), the top bar's, which sphinx-book-theme hides; the button
+   * the reader sees did nothing (no site navigation nor page contents on a phone or a tablet, no collapsing
+   * of the navigation on a wide screen). A press on any other one is passed on to the bound one; focus
+   * returns to the pressed button when the sidebar's dialog closes (the theme returns it to the element that
+   * had it). */
+  function forwardSidebarToggles() {
+    ["primary-toggle", "secondary-toggle"].forEach(function (name) {
+      var toggles = document.querySelectorAll("." + name);
+      var bound = toggles[0];
+      Array.prototype.slice.call(toggles, 1).forEach(function (toggle) {
+        toggle.addEventListener("click", function (event) {
+          event.preventDefault();
+          event.stopPropagation();
+          bound.click();
+        });
+      });
+    });
   }
 
   function cleanSearchSnippets() {
@@ -99,6 +120,7 @@
   function init() {
     addCodeSwitch();
     keepFocus();
+    forwardSidebarToggles();
     cleanSearchSnippets();
   }
 

@@ -229,6 +229,29 @@ def test_unknown_exercise_chapter_fails_the_build(tiny_book):
     assert "no_such_chapter" in result.stdout + result.stderr
 
 
+def test_a_changed_script_reaches_the_site_when_no_page_changed(tiny_book):
+    """Sphinx copies static files only when it writes a page; a rebuild after editing only a script must still
+    publish it, and every page must link the new version (its ``?v=`` checksum)."""
+    first = build_tiny(tiny_book, "Some text.\n")
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
+    script = tiny_book / "_static" / "rotlib-site.js"
+    site_copy = tiny_book / "_build" / "html" / "_static" / "rotlib-site.js"
+    page = tiny_book / "_build" / "html" / "chapters" / "intro.html"
+    linked_before = re.search(r'rotlib-site\.js\?v=(\w+)', page.read_text()).group(1)
+    script.write_text(script.read_text() + "\n/* a later edit */\n")
+
+    def rebuild() -> subprocess.CompletedProcess:  # no source touched: no document is out of date
+        result = subprocess.run([sys.executable, "tools/build_book.py", "--no-downloads"], cwd=tiny_book,
+                                capture_output=True, text=True, timeout=600)
+        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+        return result
+
+    rebuild()
+    assert site_copy.read_text() == script.read_text()
+    assert re.search(r'rotlib-site\.js\?v=(\w+)', page.read_text()).group(1) != linked_before
+    assert "no targets are out of date" in re.sub(r"\x1b\[[0-9;]*m", "", rebuild().stdout)  # and then, nothing
+
+
 def test_exercises_degrade_clearly_without_the_bank(tmp_path):
     """Before rotlib.exercises existed the directive said so on the page (and only then)."""
     project = copy_project(tmp_path / "book", extra_ignore=("chapters", "exercises"))
