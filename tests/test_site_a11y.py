@@ -161,6 +161,55 @@ def test_theme_buttons_keep_the_focus(browser_context, site_url, selector):
     assert record.problems() == [], record.problems()
 
 
+@pytest.mark.parametrize("viewport, kind", [(PHONE, "primary"), (PHONE, "secondary"),
+                                            ({"width": 900, "height": 800}, "secondary")])
+def test_the_shown_sidebar_buttons_open_their_sidebar_and_give_the_focus_back(browser_context, site_url,
+                                                                              viewport, kind):
+    """On a phone or a tablet the site navigation and the page's contents are behind the article header's
+    buttons. (Both themes bind only the first such button in the page, the hidden top-bar one: the shown
+    button did nothing.)"""
+    context, record = browser_context(viewport=viewport)
+    page = open_page(context, f"{site_url}/chapters/quaternions.html")
+    button = page.locator(f".bd-header-article .{kind}-toggle").locator("visible=true")
+    assert button.count() == 1
+    button.focus()
+    page.keyboard.press("Enter")
+    page.wait_for_timeout(300)
+    shown = page.evaluate("""() => { const d = document.querySelector('dialog[open]');
+        return d ? {links: [...d.querySelectorAll('a')].filter(a => a.getClientRects().length).map(a => a.getAttribute('href')),
+                    focusInside: d.contains(document.activeElement)} : null }""")
+    assert shown is not None, f"the {kind} sidebar's button opened nothing"
+    assert shown["focusInside"]
+    if kind == "primary":  # the site navigation: every other chapter (this one is its current entry)
+        assert {f"{stem}.html" for stem in STEMS if stem != "quaternions"} <= {h.split("#")[0] for h in shown["links"]}
+    else:  # the page's contents: its sections
+        sections = page.evaluate("() => [...document.querySelectorAll('article section[id]')].map(s => '#' + s.id)")
+        assert set(shown["links"]) and set(shown["links"]) <= set(sections)
+    page.keyboard.press("Escape")
+    page.wait_for_timeout(300)
+    assert page.evaluate("() => !document.querySelector('dialog[open]')")
+    assert page.evaluate("(el) => document.activeElement === el", button.element_handle())
+    assert record.problems() == [], record.problems()
+
+
+def test_the_navigation_button_folds_the_sidebar_away_on_a_wide_screen(browser_context, site_url):
+    context, record = browser_context(viewport=DESKTOP)
+    page = open_page(context, f"{site_url}/chapters/quaternions.html")
+    button = page.locator(".bd-header-article .primary-toggle").locator("visible=true")
+    sidebar = page.locator("#pst-primary-sidebar")
+    width = page.evaluate("() => document.querySelector('article').getBoundingClientRect().width")
+    assert sidebar.is_visible()
+    button.click()
+    page.wait_for_timeout(500)
+    assert not page.evaluate("""() => { const r = document.querySelector('#pst-primary-sidebar').getBoundingClientRect();
+                                       return r.right > 0 && r.width > 0 }"""), "the navigation stayed in view"
+    assert page.evaluate("() => document.querySelector('article').getBoundingClientRect().width") > width
+    button.click()
+    page.wait_for_timeout(500)
+    assert sidebar.is_visible()
+    assert record.problems() == [], record.problems()
+
+
 def code_switch_page() -> str:
     for stem in STEMS:
         if "hide-input" in (ROOT / "chapters" / f"{stem}.md").read_text(encoding="utf-8"):
