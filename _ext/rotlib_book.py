@@ -14,6 +14,7 @@ exercises then show their statement (first variant) only, no answer box and no s
 """
 from __future__ import annotations
 
+import filecmp
 import functools
 import hashlib
 import html
@@ -26,6 +27,7 @@ from pathlib import Path
 from docutils import nodes
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
+from sphinx.util.matching import Matcher
 from sphinx.util.osutil import relative_uri
 
 import page_assets  # _ext/ is on the path (sys.path in _config.yml)
@@ -517,18 +519,23 @@ def stale_static_files(app, env, added, changed, removed):
 
     Sphinx copies the static files only when it writes a page: with no document out of date it stops before
     that, and a changed script or stylesheet never reached the site. (Every page, not one: each links the
-    file with a ``?v=`` checksum of its content.)"""
+    file with a ``?v=`` checksum of its content.) Files Sphinx's copy leaves out (its exclude patterns, hidden
+    paths) or renders (templates, ``*_t`` and ``*.jinja``) are not compared: they never equal a copy."""
     if app.builder.format != "html":
         return []
     source, copy = Path(app.srcdir) / "_static", Path(app.outdir) / "_static"
     if not source.is_dir() or not copy.is_dir():
         return []
-    for path in source.rglob("*"):
-        if path.is_file() and not path.name.startswith("."):
-            built = copy / path.relative_to(source)
-            if not built.is_file() or built.read_bytes() != path.read_bytes():
-                LOGGER.info(f"rotlib_book: {path.relative_to(app.srcdir)} changed: every page is written again")
-                return sorted(env.found_docs)
+    excluded = Matcher([*app.config.exclude_patterns, "**/.*"])  # as copy_html_static_files has it
+    for path in sorted(source.rglob("*")):
+        relative = path.relative_to(source)
+        if (not path.is_file() or path.name.endswith(("_t", ".jinja"))
+                or any(excluded(part.as_posix()) for part in [relative, *relative.parents[:-1]])):
+            continue
+        built = copy / relative
+        if not built.is_file() or not filecmp.cmp(path, built, shallow=False):
+            LOGGER.info(f"rotlib_book: {path.relative_to(app.srcdir)} changed: every page is written again")
+            return sorted(env.found_docs)
     return []
 
 

@@ -250,6 +250,9 @@ def test_a_changed_script_reaches_the_site_when_no_page_changed(tiny_book):
     assert site_copy.read_text() == script.read_text()
     assert re.search(r'rotlib-site\.js\?v=(\w+)', page.read_text()).group(1) != linked_before
     assert "no targets are out of date" in re.sub(r"\x1b\[[0-9;]*m", "", rebuild().stdout)  # and then, nothing
+    (tiny_book / "_static" / ".cache").mkdir()
+    (tiny_book / "_static" / ".cache" / "backup.js").write_text("// Sphinx never copies a hidden path\n")
+    assert "every page is written again" not in rebuild().stdout  # nor for a file Sphinx's copy leaves out
 
 
 def test_exercises_degrade_clearly_without_the_bank(tmp_path):
