@@ -272,22 +272,44 @@ def download_links(app, docname: str) -> list[tuple[str, str, str]]:
     return links
 
 
+# The book-wide code switch (_static/rotlib-site.js wires it up), on pages with collapsed code cells. It is in the
+# page from the start, not added by the script: an element inserted at DOMContentLoaded before the article's
+# content made Chromium restyle the whole article (the theme's "summary ~ *" rules), 10 000 elements on a chapter.
+# Without JavaScript it would do nothing: a <noscript> style in the page's head hides it then.
+CODE_BAR = ('<div class="rotlib-code-bar"><button type="button" class="rotlib-code-switch" aria-pressed="false">'
+            'Show all code</button><span class="rotlib-code-hint">(code behind each \u201cShow code cell source\u201d; '
+            'remembered on every page)</span></div>')
+CODE_BAR_NOSCRIPT = '<noscript><style>.rotlib-code-bar { display: none !important; }</style></noscript>'  # (before the theme's CSS)
+
+
+def has_collapsed_code(doctree) -> bool:
+    """A code cell tagged hide-input (myst-nb marks its container with the class tag_hide-input)."""
+    return any("tag_hide-input" in node.get("classes", []) for node in doctree.findall(nodes.container))
+
+
 def add_download_links(app, doctree, docname):
-    """Put the page's download links right under its title (web builds only)."""
+    """Put the page's download links (and the code switch, on a page with collapsed code) right under its title
+    (web builds only)."""
     if app.builder.format != "html" or app.builder.name == "singlehtml" or printing():
         return
     links = download_links(app, docname)
-    if not links:
-        return
     page_uri = app.builder.get_target_uri(docname)
     items = "".join(f'<li><a class="rotlib-download {css}" href="{html.escape(relative_uri(page_uri, path))}" '
                     f'download>{html.escape(text)}</a></li>' for path, text, css in links)
-    block = raw_html(f'<ul class="rotlib-downloads">{items}</ul>')
+    block = (f'<ul class="rotlib-downloads">{items}</ul>' if links else "") + (CODE_BAR if has_collapsed_code(doctree) else "")
+    if not block:
+        return
     section = next(iter(doctree.findall(nodes.section)), None)
     if section is None or not isinstance(section[0], nodes.title):
-        doctree.insert(0, block)
+        doctree.insert(0, raw_html(block))
     else:
-        section.insert(1, block)
+        section.insert(1, raw_html(block))
+
+
+def hide_code_bar_without_script(app, pagename, templatename, context, doctree):
+    """The code switch needs JavaScript: hidden (in the page's head, by a <noscript> style) when it does not run."""
+    if doctree is not None and has_collapsed_code(doctree) and not printing():
+        context["metatags"] = context.get("metatags", "") + CODE_BAR_NOSCRIPT
 
 
 def adjust_header_buttons(app, pagename, templatename, context, doctree):
@@ -558,6 +580,7 @@ def setup(app):
     app.connect("doctree-resolved", add_download_links)
     app.connect("doctree-resolved", strip_for_print)
     app.connect("html-page-context", adjust_header_buttons, priority=502)  # after sphinx-book-theme's (501)
+    app.connect("html-page-context", hide_code_bar_without_script)
     # After the other extensions' build-finished handlers: they write files the pages' stylesheet bundle takes in
     # (the theme rewrites pygments.css with its light and dark colours; sphinx-proof, sphinx-exercise and myst-nb
     # copy their stylesheets then).

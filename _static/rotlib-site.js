@@ -26,34 +26,17 @@
     if (button) { button.setAttribute("aria-pressed", shown ? "true" : "false"); }
   }
 
-  function addCodeSwitch() {
-    var cells = codeCells();
-    if (!cells.length) { return; }
-    var button = document.createElement("button");
-    button.type = "button";
-    button.className = "rotlib-code-switch";
-    button.textContent = "Show all code";
-    var shown = stored() === "shown";
-    setAllCode(shown, button);
+  /* The switch is in the page (_ext/rotlib_book.py writes it under the title): inserting it here, before the
+   * article's content, made Chromium restyle the whole article. */
+  function wireCodeSwitch() {
+    var button = document.querySelector("button.rotlib-code-switch");
+    if (!button || !codeCells().length) { return; }
+    setAllCode(stored() === "shown", button);
     button.addEventListener("click", function () {
       var show = button.getAttribute("aria-pressed") !== "true";
       setAllCode(show, button);
       store(show ? "shown" : "hidden");
     });
-    var bar = document.createElement("div");
-    bar.className = "rotlib-code-bar";
-    bar.appendChild(button);
-    var hint = document.createElement("span");
-    hint.className = "rotlib-code-hint";
-    hint.textContent = "(code behind each \u201cShow code cell source\u201d; remembered on every page)";
-    bar.appendChild(hint);
-    var article = document.querySelector("article.bd-article") || document.querySelector("main");
-    var anchor = article && (article.querySelector("ul.rotlib-downloads") || article.querySelector("h1"));
-    if (anchor && anchor.parentNode) {
-      anchor.parentNode.insertBefore(bar, anchor.nextSibling);
-    } else if (article) {
-      article.insertBefore(bar, article.firstChild);
-    }
   }
 
   /* The theme's buttons re-render or open dialogs; give the focus back to the pressed button when the
@@ -118,7 +101,7 @@
   }
 
   function init() {
-    addCodeSwitch();
+    wireCodeSwitch();
     keepFocus();
     forwardSidebarToggles();
     cleanSearchSnippets();

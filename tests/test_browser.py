@@ -410,3 +410,34 @@ def test_page_contents_come_before_the_article_yet_stand_on_its_right(browser_co
     assert state["tocLeft"] >= state["articleRight"] - 1 and abs(state["tocTop"] - state["articleTop"]) < 80, state
     assert "#hamilton-s-rules" in state["links"] and "#exercises" in state["links"], state
     assert record.problems() == [], "\n".join(record.problems())
+
+
+LAYOUT_SHIFTS = """() => new Promise(done => {
+    const shifts = [];
+    new PerformanceObserver(list => list.getEntries().forEach(entry => shifts.push({
+        value: entry.value, at: Math.round(entry.startTime), input: entry.hadRecentInput,
+        inArticle: entry.sources.some(s => s.node && s.node.nodeType === 1 && !!s.node.closest('article.bd-article')),
+        sources: entry.sources.map(s => s.node && s.node.nodeType === 1 ? s.node.tagName + '.' + s.node.className
+                                                                      : String(s.node && s.node.nodeName))})))
+      .observe({type: 'layout-shift', buffered: true});
+    setTimeout(() => done(shifts), 100);
+})"""
+
+
+@pytest.mark.parametrize("viewport", [PHONE, {"width": 1280, "height": 800}], ids=["375px", "1280px"])
+def test_the_text_does_not_move_while_the_page_loads(browser_context, site_url, viewport):
+    """Nothing in the article moves once it is drawn (Chromium's layout-shift entries, every chapter): the code
+    switch is in the page from the start. It was inserted at DOMContentLoaded, which pushed the text down by
+    its height a second after the first paint (a shift of 0.07-0.09 of the screen on a phone), and made
+    Chromium restyle the whole article."""
+    context, record = browser_context(viewport=viewport)
+    moved = {}
+    for stem in STEMS:
+        page = open_page(context, chapter_url(site_url, stem))
+        page.wait_for_timeout(300)  # (late scripts: the theme's, the explorables')
+        shifts = [s for s in page.evaluate(LAYOUT_SHIFTS) if not s["input"]]
+        if [s for s in shifts if s["inArticle"]] or sum(s["value"] for s in shifts) > 0.01:
+            moved[stem] = shifts
+        page.close()
+    assert moved == {}, moved
+    assert record.problems() == [], "\n".join(record.problems())

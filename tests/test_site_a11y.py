@@ -245,6 +245,19 @@ def test_code_switch_shows_and_hides_all_code_and_remembers(browser_context, sit
     assert record.problems() == [], record.problems()
 
 
+def test_the_code_switch_is_drawn_with_the_page_and_hidden_without_javascript(browser_context, site_url):
+    """The switch is in the HTML (with JavaScript off, no script can have put it there; a script inserting it
+    moved the text down after the first paint), and a reader without JavaScript, for whom it would do nothing,
+    does not see it."""
+    stem = code_switch_page()
+    context_off, _ = browser_context(viewport=DESKTOP, java_script_enabled=False)
+    page_off = context_off.new_page()
+    page_off.goto(f"{site_url}/chapters/{stem}.html", wait_until="load")
+    assert page_off.locator("button.rotlib-code-switch").count() == 1
+    assert not page_off.locator("button.rotlib-code-switch").is_visible()
+    assert page_off.locator(".tag_hide-input > details summary").first.is_visible()  # each cell still opens
+
+
 def test_show_code_toggles_are_named_by_their_text(browser_context, site_url):
     stem = code_switch_page()
     context, _ = browser_context(viewport=DESKTOP)
