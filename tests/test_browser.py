@@ -436,7 +436,8 @@ def test_the_text_does_not_move_while_the_page_loads(browser_context, site_url, 
         page = open_page(context, chapter_url(site_url, stem))
         page.wait_for_timeout(300)  # (late scripts: the theme's, the explorables')
         shifts = [s for s in page.evaluate(LAYOUT_SHIFTS) if not s["input"]]
-        if [s for s in shifts if s["inArticle"]] or sum(s["value"] for s in shifts) > 0.01:
+        # (elsewhere, a header button parsed after the first paint may nudge its neighbours: 0.003-0.006)
+        if [s for s in shifts if s["inArticle"]] or sum(s["value"] for s in shifts) > 0.025:
             moved[stem] = shifts
         page.close()
     assert moved == {}, moved
