@@ -416,29 +416,37 @@ LAYOUT_SHIFTS = """() => new Promise(done => {
     const shifts = [];
     new PerformanceObserver(list => list.getEntries().forEach(entry => shifts.push({
         value: entry.value, at: Math.round(entry.startTime), input: entry.hadRecentInput,
-        inArticle: entry.sources.some(s => s.node && s.node.nodeType === 1 && !!s.node.closest('article.bd-article')),
+        // (a table drawn before all its rows were parsed widens its columns as they come: the browser's own
+        // progressive rendering, not a script's doing)
+        inArticle: entry.sources.some(s => s.node && s.node.nodeType === 1 && !!s.node.closest('article.bd-article')
+                                           && !s.node.closest('table')),
         sources: entry.sources.map(s => s.node && s.node.nodeType === 1 ? s.node.tagName + '.' + s.node.className
                                                                       : String(s.node && s.node.nodeName))})))
       .observe({type: 'layout-shift', buffered: true});
-    setTimeout(() => done(shifts), 100);
+    const parsed = performance.getEntriesByType('navigation')[0].domInteractive;
+    setTimeout(() => done({parsed: Math.round(parsed), shifts}), 100);
 })"""
 
 
 @pytest.mark.parametrize("viewport", [PHONE, {"width": 1280, "height": 800}], ids=["375px", "1280px"])
 def test_the_text_does_not_move_while_the_page_loads(browser_context, site_url, viewport):
-    """Nothing in the article moves once it is drawn (Chromium's layout-shift entries, every chapter): the code
-    switch is in the page from the start. It was inserted at DOMContentLoaded, which pushed the text down by
-    its height a second after the first paint (a shift of 0.07-0.09 of the screen on a phone), and made
-    Chromium restyle the whole article."""
+    """Nothing in the article moves once the page is parsed (Chromium's layout-shift entries, every chapter): no
+    script or late resource pushes the text. The code switch, inserted at DOMContentLoaded, pushed it down by
+    its height a second after the first paint (a shift of 0.07-0.09 of the screen on a phone) and made
+    Chromium restyle the whole article; it is now in the page from the start. A table drawn before all its
+    rows were parsed may widen a column (0.0014 of the screen, in a run on a loaded machine), and a header
+    button parsed after the first paint may nudge its neighbours (0.003-0.006): those stay under 0.025 in
+    total."""
     context, record = browser_context(viewport=viewport)
     moved = {}
     for stem in STEMS:
         page = open_page(context, chapter_url(site_url, stem))
         page.wait_for_timeout(300)  # (late scripts: the theme's, the explorables')
-        shifts = [s for s in page.evaluate(LAYOUT_SHIFTS) if not s["input"]]
-        # (elsewhere, a header button parsed after the first paint may nudge its neighbours: 0.003-0.006)
-        if [s for s in shifts if s["inArticle"]] or sum(s["value"] for s in shifts) > 0.025:
-            moved[stem] = shifts
+        seen = page.evaluate(LAYOUT_SHIFTS)
+        shifts = [s for s in seen["shifts"] if not s["input"]]
+        text_moved = [s for s in shifts if s["inArticle"] and s["at"] >= seen["parsed"]]
+        if text_moved or sum(s["value"] for s in shifts) > 0.025:
+            moved[stem] = {"parsed at": seen["parsed"], "shifts": shifts}
         page.close()
     assert moved == {}, moved
     assert record.problems() == [], "\n".join(record.problems())
