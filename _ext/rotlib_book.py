@@ -275,11 +275,12 @@ def download_links(app, docname: str) -> list[tuple[str, str, str]]:
 # The book-wide code switch (_static/rotlib-site.js wires it up), on pages with collapsed code cells. It is in the
 # page from the start, not added by the script: an element inserted at DOMContentLoaded before the article's
 # content made Chromium restyle the whole article (the theme's "summary ~ *" rules), 10 000 elements on a chapter.
-# Without JavaScript it would do nothing: a <noscript> style in the page's head hides it then.
+# Without JavaScript it would do nothing: a <noscript> style in the page's head hides it then (!important: it
+# comes before the theme's stylesheet).
 CODE_BAR = ('<div class="rotlib-code-bar"><button type="button" class="rotlib-code-switch" aria-pressed="false">'
             'Show all code</button><span class="rotlib-code-hint">(code behind each \u201cShow code cell source\u201d; '
             'remembered on every page)</span></div>')
-CODE_BAR_NOSCRIPT = '<noscript><style>.rotlib-code-bar { display: none !important; }</style></noscript>'  # (before the theme's CSS)
+CODE_BAR_NOSCRIPT = '<noscript><style>.rotlib-code-bar { display: none !important; }</style></noscript>'
 
 
 def has_collapsed_code(doctree) -> bool:
@@ -296,7 +297,8 @@ def add_download_links(app, doctree, docname):
     page_uri = app.builder.get_target_uri(docname)
     items = "".join(f'<li><a class="rotlib-download {css}" href="{html.escape(relative_uri(page_uri, path))}" '
                     f'download>{html.escape(text)}</a></li>' for path, text, css in links)
-    block = (f'<ul class="rotlib-downloads">{items}</ul>' if links else "") + (CODE_BAR if has_collapsed_code(doctree) else "")
+    block = ((f'<ul class="rotlib-downloads">{items}</ul>' if links else "")
+             + (CODE_BAR if has_collapsed_code(doctree) else ""))
     if not block:
         return
     section = next(iter(doctree.findall(nodes.section)), None)
@@ -307,8 +309,9 @@ def add_download_links(app, doctree, docname):
 
 
 def hide_code_bar_without_script(app, pagename, templatename, context, doctree):
-    """The code switch needs JavaScript: hidden (in the page's head, by a <noscript> style) when it does not run."""
-    if doctree is not None and has_collapsed_code(doctree) and not printing():
+    """The code switch needs JavaScript: hidden (in the page's head, by a <noscript> style) when it does not run.
+    (On the pages whose body holds it, as add_download_links wrote it.)"""
+    if CODE_BAR in context.get("body", ""):
         context["metatags"] = context.get("metatags", "") + CODE_BAR_NOSCRIPT
 
 

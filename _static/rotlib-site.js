@@ -23,7 +23,7 @@
 
   function setAllCode(shown, button) {
     codeCells().forEach(function (details) { details.open = shown; });
-    if (button) { button.setAttribute("aria-pressed", shown ? "true" : "false"); }
+    button.setAttribute("aria-pressed", shown ? "true" : "false");
   }
 
   /* The switch is in the page (_ext/rotlib_book.py writes it under the title): inserting it here, before the

@@ -219,19 +219,21 @@ def throttled_load(browser, url: str) -> float:
     return dcl / 1000
 
 
-REFERENCE_PAGE = ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>Reference</title>'
-                  '<link rel="stylesheet" href="_static/{stylesheet}"></head><body><p>One paragraph.</p></body></html>')
+REFERENCE_PAGE = ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>Reference</title>{stylesheets}'
+                  '</head><body><p>One paragraph.</p></body></html>')
 
 
 def reference_site(site: Path, directory: Path) -> Path:
     """A page of one paragraph with the site's stylesheet, beside the site's _static/: its first paint, measured
     in the same run as the chapters, shows what the machine alone costs (a new renderer, the stylesheet) and how
     much a single run of the same page spreads on it."""
-    page = (site / "chapters" / f"{chapter_stems()[0]}.html").read_text(encoding="utf-8")
-    match = re.search(r'href="\.\./_static/(rotlib-styles-[0-9a-f]+\.css)"', page)
-    stylesheet = match.group(1) if match else "styles/theme.css"
+    chapter = site / "chapters" / f"{chapter_stems()[0]}.html"
+    links = re.findall(r'<link rel="stylesheet"[^>]*?href="\.\./(_static/[^"]+)"', chapter.read_text(encoding="utf-8"))
+    if not links:
+        raise SystemExit(f"{chapter} links no stylesheet of _static/: no reference page to build")
     (directory / "_static").symlink_to(site / "_static", target_is_directory=True)
-    (directory / "reference.html").write_text(REFERENCE_PAGE.format(stylesheet=stylesheet), encoding="utf-8")
+    stylesheets = "".join(f'<link rel="stylesheet" href="{href}">' for href in links)
+    (directory / "reference.html").write_text(REFERENCE_PAGE.format(stylesheets=stylesheets), encoding="utf-8")
     return directory
 
 
@@ -240,9 +242,8 @@ def first_paint(browser, url: str) -> float:
     context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
     page.goto(url, wait_until="load")
-    page.wait_for_function("() => performance.getEntriesByType('paint').some(e => e.name === 'first-contentful-paint')")
-    paint = page.evaluate("() => performance.getEntriesByType('paint')"
-                          ".find(e => e.name === 'first-contentful-paint').startTime")
+    paint = page.wait_for_function("() => performance.getEntriesByType('paint')"
+                                   ".find(e => e.name === 'first-contentful-paint')?.startTime").json_value()
     context.close()
     return paint / 1000
 
