@@ -10,6 +10,7 @@ import io
 import lzma
 import re
 import sys
+import time
 import zipfile
 from pathlib import Path
 
@@ -170,3 +171,25 @@ def output_text(output) -> str:
         return output["text"]
     data = output.get("data", {})
     return " ".join(v if isinstance(v, str) else "".join(v) for k, v in data.items() if k.startswith("text/"))
+
+
+@pytest.mark.slow
+def test_the_downloads_are_the_same_bytes_at_every_build(tmp_path):
+    """Two builds of the downloads from one checkout, seconds apart (the zip's dates are to 2 s): every file the
+    site serves (notebooks and their file:// copies, the zip, the wheel) has the same bytes; the notebooks' cell
+    ids say where the cell is, and the zip's and the wheel's files carry one fixed date."""
+    built = []
+    for name in ("first", "second"):
+        site = tmp_path / name
+        site.mkdir()
+        build_notebooks.build_site_downloads(site)
+        built.append({path.relative_to(site): path.read_bytes() for path in sorted(site.rglob("*")) if path.is_file()})
+        time.sleep(2.1)
+    first, second = built
+    assert sorted(first) == sorted(second) and len(first) >= 2 * len(chapter_stems()) + 2, sorted(first)
+    assert [str(path) for path in first if first[path] != second[path]] == []
+    notebook = nbformat.reads(first[Path("_downloads/notebooks/intro.ipynb")].decode(), as_version=4)
+    assert [cell.id for cell in notebook.cells] == [f"intro-{index}" for index in range(len(notebook.cells))]
+    for archive in (Path("_downloads/notebooks.zip"), Path(build_notebooks.downloads.wheel_path())):
+        with zipfile.ZipFile(io.BytesIO(first[archive])) as opened:
+            assert {info.date_time for info in opened.infolist()} == {build_notebooks.FIXED_DATE}, archive

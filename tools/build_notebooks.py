@@ -17,6 +17,7 @@ import base64
 import io
 import json
 import lzma
+import os
 import re
 import shutil
 import subprocess
@@ -321,6 +322,18 @@ def quote(text: str) -> str:
 # would load, with the wheel's own rotlib/identity.py (from its metadata, importing none), and if that is not the
 # book's rotlib of this version installs it into the kernel's own environment with %pip.
 WHEEL_LINE = 100  # characters per line of the base64 text
+# Every archive the build writes dates its files here (the zip format's earliest date), so that the same files
+# give the same bytes whenever and wherever they are built.
+FIXED_DATE = (1980, 1, 1, 0, 0, 0)
+FIXED_EPOCH = "315532800"  # FIXED_DATE as SOURCE_DATE_EPOCH, for the wheel's own build
+
+
+def write_dated(archive: zipfile.ZipFile, name: str, data: bytes | str, external_attr: int = 0o644 << 16) -> None:
+    """One file into ``archive``, dated FIXED_DATE, compressed as the archive is."""
+    info = zipfile.ZipInfo(name, date_time=FIXED_DATE)
+    info.compress_type = archive.compression
+    info.external_attr = external_attr
+    archive.writestr(info, data)
 
 
 def wheel_payload(wheel: Path) -> str:
@@ -329,9 +342,7 @@ def wheel_payload(wheel: Path) -> str:
     buffer = io.BytesIO()
     with zipfile.ZipFile(wheel) as source, zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as stored:
         for name in sorted(source.namelist()):
-            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
-            info.external_attr = source.getinfo(name).external_attr
-            stored.writestr(info, source.read(name))
+            write_dated(stored, name, source.read(name), source.getinfo(name).external_attr)
     text = base64.b64encode(lzma.compress(buffer.getvalue(), preset=9 | lzma.PRESET_EXTREME)).decode("ascii")
     return "\n".join(text[i:i + WHEEL_LINE] for i in range(0, len(text), WHEEL_LINE))
 
@@ -445,6 +456,8 @@ def export_notebooks(out: Path, wheel: Path | None = None) -> list[Path]:
     written = []
     for path in chapters:
         notebook = convert_chapter(path, labels, bank, setup_cells(path.stem, wheel, version))
+        for index, cell in enumerate(notebook.cells):
+            cell.id = f"{path.stem}-{index}"  # (nbformat would draw random ones: a new notebook at every build)
         target = out / f"{path.stem}.ipynb"
         nbformat.write(notebook, target)
         written.append(target)
@@ -458,12 +471,14 @@ def build_wheel(target_dir: Path) -> Path:
         source = Path(tmp) / "src"
         source.mkdir()
         for item in ("pyproject.toml", "README.md"):
-            shutil.copy2(ROOT / item, source / item)
-        shutil.copytree(ROOT / "rotlib", source / "rotlib", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+            shutil.copy(ROOT / item, source / item)
+        shutil.copytree(ROOT / "rotlib", source / "rotlib", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"),
+                        copy_function=shutil.copy)
+        environment = {**os.environ, "SOURCE_DATE_EPOCH": FIXED_EPOCH}  # the wheel's files dated FIXED_DATE
         command = [sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", str(source), "-w", str(Path(tmp) / "dist")]
         # The venv's own setuptools first (no download); a Python without one gets an isolated build env.
-        if subprocess.run(command + ["--no-build-isolation"], capture_output=True).returncode != 0:
-            subprocess.run(command, check=True, capture_output=True)
+        if subprocess.run(command + ["--no-build-isolation"], capture_output=True, env=environment).returncode != 0:
+            subprocess.run(command, check=True, capture_output=True, env=environment)
         target_dir.mkdir(parents=True, exist_ok=True)
         for stale in [*target_dir.glob("rotlib-*.whl"), *target_dir.glob(identity.wheel_name("*"))]:
             if stale.name != name:  # the wheel of an earlier version or name: the site serves one
@@ -492,11 +507,9 @@ def build_site_downloads(site: Path, wheel: bool = True) -> dict[str, Path]:
         downloads.file_url_copy(notebook)  # (for a page opened from file://)
     archive = site / downloads.ZIP_PATH
     with zipfile.ZipFile(archive, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("rotations-notebooks/README.txt", zip_readme(wheel_file.name))
-        for path in notebooks:
-            zf.write(path, f"rotations-notebooks/{path.name}")
-        if wheel_file.is_file():
-            zf.write(wheel_file, f"rotations-notebooks/{wheel_file.name}")
+        write_dated(zf, "rotations-notebooks/README.txt", zip_readme(wheel_file.name))
+        for path in notebooks + ([wheel_file] if wheel_file.is_file() else []):
+            write_dated(zf, f"rotations-notebooks/{path.name}", path.read_bytes())
     return {"notebooks": notebook_dir, "zip": archive, "wheel": wheel_file}
 
 
