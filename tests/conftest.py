@@ -30,6 +30,7 @@ from site_browser import (CHROMIUM, WAIT_MS, after_layout, launch, serve, wait_f
                           wait_until)
 
 import page_survey as page_survey_module  # noqa: E402  (tests/, on the path as the conftest's folder)
+import run_timeline  # noqa: E402
 import shared_build  # noqa: E402
 
 SITE_FIXTURES = {"built_book", "built_pdf", "site_url"}
@@ -259,6 +260,12 @@ def pytest_sessionstart(session):
     session.config._rotlib_started = time.time()
 
 
+def pytest_configure(config):
+    if not hasattr(config, "workerinput"):  # the controlling process: every report, a worker's too, comes here
+        config._rotlib_timeline = run_timeline.Timeline()
+        config.pluginmanager.register(config._rotlib_timeline, "rotlib-timeline")
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if hasattr(config, "workerinput") or not hasattr(config, "_rotlib_started"):
         return
@@ -273,6 +280,11 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         "load_average_at_end": [round(x, 2) for x in os.getloadavg()],
         "exit_status": int(exitstatus),
         "date": time.strftime("%Y-%m-%d"),
+        "timeline": config._rotlib_timeline.summary(
+            config._rotlib_started, run_timeline.build_steps(build_dir(), config._rotlib_started)),
     }
+    terminalreporter.write_sep("-", "where the time went (tests/run_timeline.py)")
+    for line in run_timeline.report_lines(record["timeline"]):
+        terminalreporter.write_line(line)
     RUN_RECORD.parent.mkdir(parents=True, exist_ok=True)
     RUN_RECORD.write_text(json.dumps(record, indent=1) + "\n")

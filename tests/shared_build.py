@@ -82,10 +82,12 @@ def wait_for(output: Path, run: str, step: str) -> dict:
         time.sleep(0.5)
 
 
-def record(output: Path, run: str, step: str, returncode: int, log: str) -> None:
+def record(output: Path, run: str, step: str, returncode: int, log: str, started: float | None = None) -> None:
+    """The step's outcome; ``started`` (its start, epoch seconds) and now as its span, for the run's timeline."""
     target = status_file(output, run, step)
     partial = target.with_suffix(".partial")
-    partial.write_text(json.dumps({"returncode": returncode, "log": log}))
+    span = {"started": started, "ended": time.time()} if started is not None else {}
+    partial.write_text(json.dumps({"returncode": returncode, "log": log, **span}))
     partial.replace(target)  # atomic: a reader never sees half a record
 
 
@@ -95,13 +97,14 @@ def main(argv: list[str]) -> int:
     with open(output / ".lock", "w") as lock:  # one build into this directory at a time, across sessions
         fcntl.flock(lock, fcntl.LOCK_EX)
         for step in steps:
+            started = time.time()
             try:
                 done = subprocess.run([sys.executable, STEPS[step], "--path-output", str(output)], cwd=ROOT,
                                       capture_output=True, text=True, stdin=subprocess.DEVNULL)
                 returncode, log = done.returncode, done.stdout + done.stderr
             except Exception as error:  # noqa: BLE001 - whatever happened, the waiting tests must hear of it
                 returncode, log = -1, f"{type(error).__name__}: {error}"
-            record(output, run, step, returncode, log)
+            record(output, run, step, returncode, log, started)
             if returncode != 0:
                 for later in steps[steps.index(step) + 1:]:
                     record(output, run, later, -1, f"not built: the {step} build failed first")
