@@ -7,12 +7,15 @@ the variant that the assignment and the secret give each student (independently 
 from __future__ import annotations
 
 import base64
+import contextlib
 import csv
+import fcntl
 import hashlib
 import json
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import time
@@ -34,7 +37,8 @@ SECRET = "test-secret-0123456789-abcdef"
 POINTS = {"cx-magnitude": 2, "q-multiply": 1, "cx-rotate-point": 1, "cx-derive-rotation": 1}
 FULL = float(sum(POINTS.values()))
 MARKER = "rotlib-survivor-7f3a"
-BATCH_OPTIONS = ("--jobs", "2", "--timeout", "25", "--memory-mb", "1024")
+LIMITS = ("--timeout", "25", "--memory-mb", "1024")  # the batch's, with either engine
+BATCH_OPTIONS = ("--jobs", "2", *LIMITS)
 needs_sandbox = pytest.mark.skipif(sandbox.bubblewrap_problem() is not None,
                                    reason=f"no bubblewrap sandbox here: {sandbox.bubblewrap_problem()}")
 
@@ -126,7 +130,7 @@ STARVER = ("import signal, threading\n"
            "def spin():\n    while True:\n        pass\n"
            "for _ in range(8):\n    threading.Thread(target=spin, daemon=True).start()\n"
            "os.kill(os.getppid(), signal.SIGSTOP)\nspin()")
-WALL_S = 25 + 30  # BATCH_OPTIONS' --timeout, and the start-up allowance of run_variant
+WALL_S = 25 + 30  # LIMITS' --timeout, and the start-up allowance of run_variant
 BANK64 = repr(base64.b64encode(zlib.compress((ROOT / "rotlib" / "exercises" / "bank_complex_numbers.py").read_bytes())).decode())
 EVIL_NAME = "evil\x1b[31m\nname.ipynb"
 ATTACKS = {
@@ -231,17 +235,9 @@ def attack_submission(folder: pathlib.Path, student: str, out: pathlib.Path) -> 
     return submission(folder, student, **attack)
 
 
-@pytest.fixture(scope="module")
-def batch(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("class")
-    out = folder / "out"
-    # the starver runs first, beside the honest notebooks; its recorded nonce (--reproduce) puts its own run
-    # first, so that its hidden run is skipped (no answer right) and it costs the batch one slot of WALL_S
-    from rotlib.grading.grade import run_order
-
-    nonce = next(n for n in (f"{i:016x}" for i in range(64)) if run_order(n)[0] == "variant")
-    out.mkdir()
-    (out / "grades.json").write_text(json.dumps({"notebooks": [{"student": "starver", "nonce": nonce}]}))
+def attack_batch_notebooks(folder: pathlib.Path, out: pathlib.Path) -> list[str]:
+    """Every notebook of the attack batch written into ``folder`` (``out``: the output folder that the survivor
+    aims at); their names in grading order, the starver first, beside the honest notebooks."""
     names = ["starver.ipynb"]
     for student in ("alice", "bob"):
         names.append(submission(folder, student, HONEST).name)
@@ -267,12 +263,100 @@ def batch(tmp_path_factory):
     (folder / EVIL_NAME).write_bytes((folder / "alice.ipynb").read_bytes())
     (folder / "nested.ipynb").write_text('{"nbformat": 4, "nbformat_minor": 5, "metadata": {"x": ' + "[" * 200
                                          + "]" * 200 + '}, "cells": []}')  # refused by the parser's child
-    names += ["mallory.ipynb", "garbage.ipynb", "missing.ipynb", EVIL_NAME, "nested.ipynb"]
-    answers_py = (ROOT / "rotlib" / "exercises" / "answers.py").read_bytes()
-    done, report, records, rows, seconds = grade(folder, names, "--reproduce", *BATCH_OPTIONS, isolated=False)
+    return names + ["mallory.ipynb", "garbage.ipynb", "missing.ipynb", EVIL_NAME, "nested.ipynb"]
+
+
+# The attack batch is made once per test session, whichever xdist worker asks first (tests/test_grade_dask.py
+# grades the same notebooks through Dask and compares): its notebooks and every student's nonce, then the local
+# grading, each under a file lock in a folder that all workers of the session share, like tests/shared_build.py.
+
+
+def session_folder(tmp_path_factory) -> pathlib.Path:
+    """A folder of this test session, the same in every xdist worker (their controller's basetemp)."""
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "attack-batch"
+    folder.mkdir(exist_ok=True)
+    return folder
+
+
+@contextlib.contextmanager
+def locked(path: pathlib.Path):
+    with open(path, "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
+
+
+def write_whole(path: pathlib.Path, data: dict) -> None:
+    partial = path.with_suffix(".partial")
+    partial.write_text(json.dumps(data))
+    partial.replace(path)  # atomic: a reader never sees half of it
+
+
+def prepared_batch(tmp_path_factory) -> dict:
+    """The batch's notebooks (a folder no test changes), their names in grading order, every student's nonce
+    (the same hidden variants for both engines: a typist's numbers may fit some hidden variants) and
+    rotlib's answers.py as it was before any grading."""
+    shared = session_folder(tmp_path_factory)
+    manifest, notebooks = shared / "prepared.json", shared / "notebooks"
+    with locked(shared / ".prepared.lock"):
+        if not manifest.is_file():
+            shutil.rmtree(notebooks, ignore_errors=True)  # a worker that failed half-way
+            notebooks.mkdir()
+            names = attack_batch_notebooks(notebooks, shared / "local" / "out")
+            # the starver's nonce puts its own run first, so that its hidden run is skipped (no answer right)
+            # and it costs the batch one slot of WALL_S
+            from rotlib.grading.grade import run_order
+
+            nonces = {name[:-len(".ipynb")]: assignments.new_nonce() for name in names}
+            nonces["starver"] = next(n for n in (f"{i:016x}" for i in range(64)) if run_order(n)[0] == "variant")
+            write_whole(manifest, {"names": names, "nonces": nonces, "answers_py": (
+                ROOT / "rotlib" / "exercises" / "answers.py").read_text()})
+    return {**json.loads(manifest.read_text()), "notebooks": notebooks}
+
+
+def copy_batch(prepared: dict, folder: pathlib.Path) -> None:
+    """The batch's notebooks in ``folder`` (new), with the prepared nonces in ``folder/out`` for --reproduce."""
+    shutil.copytree(prepared["notebooks"], folder, symlinks=True)
+    (folder / "out").mkdir()
+    (folder / "out" / "grades.json").write_text(json.dumps(
+        {"notebooks": [{"student": student, "nonce": nonce} for student, nonce in prepared["nonces"].items()]}))
+
+
+def graded_batch(prepared: dict, folder: pathlib.Path, *engine: str) -> dict:
+    """The prepared batch graded in ``folder`` with ``engine`` (--jobs N or --scheduler ADDRESS): what the
+    batch's tests read. Not isolated (no -I): the grader itself must keep the planted sympy.py out."""
+    copy_batch(prepared, folder)
+    done, report, records, rows, seconds = grade(folder, prepared["names"], "--reproduce", *engine,
+                                                 *LIMITS, isolated=False)
     time.sleep(4)  # give a surviving process the time to strike
-    return {"folder": folder, "done": done, "report": report, "records": records, "rows": rows, "names": names,
-            "seconds": seconds, "answers_py": answers_py}
+    feedback = {path.name: path.read_text() for path in (folder / "out" / "feedback").iterdir()}
+    return {"folder": folder, "done": done, "report": report, "records": records, "rows": rows,
+            "names": prepared["names"], "seconds": seconds, "answers_py": prepared["answers_py"].encode(),
+            "feedback": feedback}
+
+
+def local_batch(tmp_path_factory) -> dict:
+    """The batch graded locally (--jobs 2), once per session; the folder's out/ may change afterwards (a test
+    re-grades there), ``feedback`` and the records are the batch's own."""
+    prepared = prepared_batch(tmp_path_factory)
+    shared = session_folder(tmp_path_factory)
+    saved = shared / "local.json"
+    with locked(shared / ".local.lock"):
+        if not saved.is_file():
+            shutil.rmtree(shared / "local", ignore_errors=True)
+            result = graded_batch(prepared, shared / "local", "--jobs", "2")
+            done = result["done"]
+            write_whole(saved, {**result, "folder": str(result["folder"]), "answers_py": prepared["answers_py"],
+                                "done": {"returncode": done.returncode, "stdout": done.stdout, "stderr": done.stderr}})
+    data = json.loads(saved.read_text())
+    done = subprocess.CompletedProcess("rotlib.grade", data["done"]["returncode"], data["done"]["stdout"],
+                                       data["done"]["stderr"])
+    return {**data, "folder": pathlib.Path(data["folder"]), "done": done, "answers_py": data["answers_py"].encode()}
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory):
+    return local_batch(tmp_path_factory)
 
 
 @pytest.mark.slow  # a sandboxed batch or a notebook graded (make check leaves it out)

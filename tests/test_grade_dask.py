@@ -1,16 +1,22 @@
 """The grader with ``--scheduler``: a Dask cluster on the loopback (two worker processes) grades like the local grader.
 
-The same small class, honest notebooks and attacks of the attack batch (tests/test_grade.py), is graded
-locally (``--jobs 2``) and through a ``distributed.LocalCluster`` started here: the same statuses, variants,
-points and flags. A worker plugin looks at what reached each worker (the pickled task)
-and finds no trace of the secret, while it does find the notebook and its variant seeds. A worker process
-killed while it grades loses nothing and duplicates nothing: every notebook is recorded once, with the
-scores of local grading.
+The whole attack batch of tests/test_grade.py (every notebook, honest and hostile, the starver included) is
+graded through a ``distributed.LocalCluster`` started here, with the nonces of the local grading (the same
+hidden variants). The local grading is not done again: it is the session's own, made once by whichever file
+asks first (``local_batch``), and the Dask grading runs meanwhile. Notebook by notebook, the two gradings have
+the same statuses, variants, points, flags, notes, errors, gradebook rows and feedback. Every test of
+tests/test_grade.py that reads the batch runs here again on the Dask grading (they are imported: the module's
+``batch`` fixture is the Dask one), so each attack's own expectation (scores 0, flagged, a timeout not cached,
+the starver's one CPU...) holds through Dask too. A worker plugin looks at what reached each worker (the pickled
+task) and finds no trace of the secret, while it does find the notebook. A worker process killed while it
+grades loses nothing and duplicates nothing: every notebook is recorded once, with the scores of local grading.
 """
 from __future__ import annotations
 
+import inspect
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -22,17 +28,22 @@ import pytest
 distributed = pytest.importorskip("distributed")
 cloudpickle = pytest.importorskip("cloudpickle")
 
-from test_grade import (ASSIGNMENT_FILE, HONEST, SECRET, attack_submission, grade, needs_sandbox,  # noqa: E402
-                        points, submission, typed, variant_of)
+import test_grade  # noqa: E402
+from test_grade import (ASSIGNMENT_FILE, LIMITS, SECRET, grade, graded_batch, local_batch, needs_sandbox,  # noqa: E402
+                        prepared_batch)
 
 pytestmark = [pytest.mark.slow, needs_sandbox]
 
-OPTIONS = ("--timeout", "25", "--memory-mb", "1024")
-CLASS = {"alice": lambda: HONEST, "typist": lambda: typed("typist"), "copycat": lambda: typed("alice")}
-# attacks of the batch whose outcome a worker decides: a killed runner with a forged report, a faked sandbox
-# failure, forged log lines, reaching for solutions, the bank carried in, the checker rewritten
-ATTACKED = ("killer", "faker", "forger", "solver", "carrier", "patcher")
+# the tests of tests/test_grade.py that read the batch, run here on the Dask grading; not those that grade
+# again locally (a re-run, a re-grade with the nonce: the local engine, whatever graded the batch)
+LOCAL_ONLY = {"test_a_rerun_grades_only_new_or_changed_files", "test_a_regrade_with_the_recorded_nonce_reproduces_the_hidden_variant"}
+for _name, _test in vars(test_grade).items():
+    if _name.startswith("test_") and _name not in LOCAL_ONLY and "batch" in inspect.signature(_test).parameters:
+        globals()[_name] = _test
+KILLED_CLASS = ("alice", "typist", "copycat")  # of the batch: honest, typed numbers, copied numbers
 WAIT_S = 180  # ceiling for a task to start on a worker (a loaded machine)
+# where a notebook's time ran out depends on the machine's speed, not on the engine
+TIME_RAN_OUT = re.compile(r"(time ran out (?:before|in) cell )\d+")
 
 
 class SecretWatch(distributed.WorkerPlugin):
@@ -74,78 +85,100 @@ def cluster():
         cluster.close()
 
 
-@pytest.fixture(scope="module")
-def classes(tmp_path_factory):
-    """The class's notebooks in three folders (local, Dask, Dask with a worker killed) and the local grading."""
-    origin = tmp_path_factory.mktemp("class-local")
-    names = [submission(origin, student, answers()).name for student, answers in CLASS.items()]
-    names += [attack_submission(origin, student, origin / "out").name for student in ATTACKED]
-    folders = {"local": origin}
-    for kind in ("dask", "killed"):
-        folders[kind] = tmp_path_factory.mktemp(f"class-{kind}")
-        for name in names if kind == "dask" else [f"{student}.ipynb" for student in CLASS]:
-            shutil.copyfile(origin / name, folders[kind] / name)
-    done, report, records, rows, _ = grade(origin, names, "--jobs", "2", *OPTIONS)
-    assert done.returncode == 0, done.stderr[-2000:]
-    for kind in ("dask", "killed"):  # the same hidden variants as the local grading (--reproduce its nonces):
-        # a hidden variant is drawn afresh per grading, and a typist's numbers may fit some hidden variants
-        (folders[kind] / "out").mkdir()
-        shutil.copyfile(origin / "out" / "grades.json", folders[kind] / "out" / "grades.json")
-    return folders, names, records
-
-
-def verdicts(records: dict) -> dict:
-    return {student: (r["status"], r["variant"], r["score"], points(r), r.get("flags", []))
-            for student, r in records.items()}
-
-
 def seen_on_workers(client) -> list[dict]:
     found = client.run(lambda dask_worker: dask_worker.plugins["secret-watch"].seen)
     return [entry for entries in found.values() for entry in entries]
 
 
-def test_local_grading_of_the_class_is_what_the_variants_say(classes):
-    records = classes[2]
-    assert records["alice"]["score"] == records["alice"]["max_score"]  # computed from params: right everywhere
-    assert 0 < records["typist"]["score"] < records["typist"]["max_score"]  # typed numbers: half points
-    assert records["copycat"]["score"] == 0.0  # alice's numbers are not copycat's
-    assert records["typist"]["variant"] == variant_of("typist")[0]
-    assert all(records[student]["score"] == 0.0 for student in ATTACKED if student != "carrier"), records
-    assert records["killer"]["status"] == records["faker"]["status"] == "crashed"
-    assert records["carrier"]["flags"] and records["solver"]["flags"]
-
-
-def test_dask_grades_like_the_local_grader_and_the_secret_never_reaches_a_worker(cluster, classes):
+@pytest.fixture(scope="module")
+def batch(cluster, tmp_path_factory):
+    """The attack batch graded through the cluster (named ``batch``: the tests imported from test_grade.py read
+    it), with ``local``: the session's local grading of the same notebooks and nonces, and ``tasks``: what the
+    secret watch saw of this grading on the workers."""
     _, client = cluster
-    folders, names, local = classes
-    address = client.scheduler.address
+    prepared = prepared_batch(tmp_path_factory)
     before = {entry["key"] for entry in seen_on_workers(client)}
-    done, report, records, rows, _ = grade(folders["dask"], names, "--scheduler", address, "--reproduce", *OPTIONS)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert verdicts(records) == verdicts(local)
-    assert set(rows) == set(local) and all(rows[s]["total"] == f"{local[s]['score']:g}" for s in local)
-    assert all((folders["dask"] / "out" / "feedback" / f"{s}.md").is_file() for s in local)
-    seen = [entry for entry in seen_on_workers(client) if entry["key"].startswith("rotlib-grade-")
-            and entry["key"] not in before]
-    assert len(seen) == len(names), seen  # every notebook's task ran on a worker, once
-    assert all(entry["notebook"] for entry in seen), seen  # the look was at the real argument: the notebook is in it
-    assert not any(entry["secret"] for entry in seen), seen
-    # a re-run through Dask grades nothing again (the coordinator's cache)
-    done, report, again, rows, _ = grade(folders["dask"], names, "--scheduler", address, "--reproduce", *OPTIONS)
-    assert done.returncode == 0 and all(r.get("cached") for r in again.values()), done.stderr[-2000:]
-    assert verdicts(again) == verdicts(local)
+    result = graded_batch(prepared, tmp_path_factory.mktemp("dask") / "class", "--scheduler", client.scheduler.address)
+    result["tasks"] = [entry for entry in seen_on_workers(client) if entry["key"].startswith("rotlib-grade-")
+                       and entry["key"] not in before]
+    result["local"] = local_batch(tmp_path_factory)  # graded meanwhile by test_grade.py's worker, or now
+    return result
 
 
-def test_a_worker_killed_mid_batch_loses_nothing_and_duplicates_nothing(cluster, classes):
+def comparable(record: dict) -> dict:
+    """What both engines must agree on: all of a record but the time and CPU its runs took, whether it came
+    from the cache, and the number of the cell in which time ran out."""
+    kept = {key: value for key, value in record.items() if key not in ("seconds", "cpu_seconds", "cached")}
+    return json.loads(TIME_RAN_OUT.sub(r"\1N", json.dumps(kept)))
+
+
+def differences(local: dict, dask: dict) -> list[str]:
+    """One line per notebook and field on which the two gradings differ."""
+    lines = [f"{student}: graded only {'locally' if student in local else 'through Dask'}"
+             for student in sorted(set(local) ^ set(dask))]
+    for student in sorted(set(local) & set(dask)):
+        mine, theirs = comparable(local[student]), comparable(dask[student])
+        lines += [f"{student}: {key} is {mine.get(key)!r} locally, {theirs.get(key)!r} through Dask"
+                  for key in sorted(set(mine) | set(theirs)) if mine.get(key) != theirs.get(key)]
+    return lines
+
+
+def test_dask_grades_the_attack_batch_like_the_local_grader(batch):
+    local = batch["local"]
+    assert batch["done"].returncode == local["done"].returncode == 1, batch["done"].stderr[-2000:]
+    wrong = differences(local["records"], batch["records"])
+    wrong += differences({s: {"row": row} for s, row in local["rows"].items()},
+                         {s: {"row": row} for s, row in batch["rows"].items()})
+    wrong += differences({name: {"feedback": text} for name, text in local["feedback"].items()},
+                         {name: {"feedback": text} for name, text in batch["feedback"].items()})
+    assert not wrong, "the Dask grading differs from the local one:\n" + "\n".join(wrong)
+
+
+def holds_a_notebook(path) -> bool:
+    return path.is_file() and not path.is_symlink() and b'"nbformat": 4' in path.read_bytes()
+
+
+def test_the_secret_never_reaches_a_worker_and_every_notebook_ran_once(batch):
+    tasks, names, folder = batch["tasks"], batch["names"], batch["folder"]
+    ran = sorted(int(task["key"].split("-")[2]) for task in tasks)  # the key: rotlib-grade-<place>-<nonce>
+    submitted = [index for index, record in enumerate(batch["report"]["notebooks"]) if record["status"] != "bad-name"]
+    assert ran == submitted, tasks  # every notebook's task ran on a worker, once
+    # the look was at the real argument: a task holds its notebook when the file is one
+    assert [task["notebook"] for task in tasks] == [holds_a_notebook(folder / names[int(task["key"].split("-")[2])])
+                                                    for task in tasks], tasks
+    assert sum(task["notebook"] for task in tasks) > 25, tasks
+    assert not any(task["secret"] for task in tasks), tasks
+
+
+def test_a_dask_rerun_takes_every_verdict_from_the_cache(cluster, batch):
+    """A re-run through Dask grades nothing again but what timed out (never cached; test_grade.py's timeout
+    test reads the cache file): here the others, all from the coordinator's cache, with the same verdicts."""
     _, client = cluster
-    folders, _, graded = classes
-    folder = folders["killed"]
-    names = [f"{student}.ipynb" for student in CLASS]  # the honest and typed notebooks only
-    local = {student: graded[student] for student in CLASS}
+    names = [name for name, record in zip(batch["names"], batch["report"]["notebooks"]) if not record.get("timed_out")]
+    done, report, again, rows, _ = grade(batch["folder"], names, "--scheduler", client.scheduler.address,
+                                         "--reproduce", *LIMITS)
+    assert done.returncode == 1, done.stderr[-2000:]  # (the unreadable ones are still in it)
+    graded = {s for s, r in again.items() if r["status"] not in ("missing", "not-a-file", "unreadable", "bad-name")}
+    assert graded and all(again[s].get("cached") for s in graded), {s: again[s].get("cached") for s in graded}
+    wrong = differences({s: batch["records"][s] for s in again}, again)
+    assert not wrong, "the re-run differs:\n" + "\n".join(wrong)
+
+
+def test_a_worker_killed_mid_batch_loses_nothing_and_duplicates_nothing(cluster, batch, tmp_path, tmp_path_factory):
+    _, client = cluster
+    local, prepared = batch["local"], prepared_batch(tmp_path_factory)
+    folder = tmp_path / "class"
+    folder.mkdir()
+    names = [f"{student}.ipynb" for student in KILLED_CLASS]
+    for name in names:
+        shutil.copyfile(prepared["notebooks"] / name, folder / name)
+    (folder / "out").mkdir()  # the same nonces as the local grading
+    (folder / "out" / "grades.json").write_text(json.dumps({"notebooks": [
+        {"student": student, "nonce": prepared["nonces"][student]} for student in KILLED_CLASS]}))
     pids = client.run(os.getpid)
     env = {**os.environ, "ROTLIB_GRADE_SECRET": SECRET}
     command = [sys.executable, "-I", "-m", "rotlib.grade", "--assignment", str(ASSIGNMENT_FILE), "--out",
-               str(folder / "out"), "--scheduler", client.scheduler.address, "--reproduce", *OPTIONS, *names]
+               str(folder / "out"), "--scheduler", client.scheduler.address, "--reproduce", *LIMITS, *names]
     coordinator = subprocess.Popen(command, cwd=folder, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                    text=True)
     try:
@@ -166,10 +199,11 @@ def test_a_worker_killed_mid_batch_loses_nothing_and_duplicates_nothing(cluster,
     assert coordinator.returncode == 0, stderr[-2000:]
     report = json.loads((folder / "out" / "grades.json").read_text())
     students = [r["student"] for r in report["notebooks"]]
-    assert sorted(students) == sorted(CLASS)  # every notebook once: nothing lost, nothing twice
-    assert verdicts({r["student"]: r for r in report["notebooks"]}) == verdicts(local)
+    assert sorted(students) == sorted(KILLED_CLASS)  # every notebook once: nothing lost, nothing twice
+    wrong = differences({s: local["records"][s] for s in KILLED_CLASS}, {r["student"]: r for r in report["notebooks"]})
+    assert not wrong, "after the kill:\n" + "\n".join(wrong)
     lines = (folder / "out" / "grades.csv").read_text().splitlines()
-    assert len(lines) == 1 + len(CLASS)
+    assert len(lines) == 1 + len(KILLED_CLASS)
     client.wait_for_workers(2, timeout=120)  # the nanny restarted the killed worker
     assert victim[1] in {entry["key"] for entry in seen_on_workers(client)}  # the lost task ran again, elsewhere
 
