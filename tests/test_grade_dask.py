@@ -42,8 +42,14 @@ for _name, _test in vars(test_grade).items():
         globals()[_name] = _test
 KILLED_CLASS = ("alice", "typist", "copycat")  # of the batch: honest, typed numbers, copied numbers
 WAIT_S = 180  # ceiling for a task to start on a worker (a loaded machine)
+RESTART_S = 600  # ceiling for the nanny to restart a killed worker (120 s ran out at load average 90)
 # where a notebook's time ran out depends on the machine's speed, not on the engine
 TIME_RAN_OUT = re.compile(r"(time ran out (?:before|in) cell )\d+")
+# notebooks whose run ends in a race by design: garbler writes junk on every descriptor it has, the kernel's
+# sockets among them, so its run is an error, a crash or a timeout by the moment (test_grade.py allows each);
+# for them the two gradings must agree on the verdicts (variants, points, flags), not on how the run ended
+RACY = {"garbler"}
+VERDICT = ("student", "variant", "hidden_variant", "nonce", "score", "max_score", "flags", "sha256")
 
 
 class SecretWatch(distributed.WorkerPlugin):
@@ -107,8 +113,11 @@ def batch(cluster, tmp_path_factory):
 
 def comparable(record: dict) -> dict:
     """What both engines must agree on: all of a record but the time and CPU its runs took, whether it came
-    from the cache, and the number of the cell in which time ran out."""
+    from the cache, and the number of the cell in which time ran out (of a RACY notebook: its verdicts)."""
     kept = {key: value for key, value in record.items() if key not in ("seconds", "cpu_seconds", "cached")}
+    if record.get("student") in RACY:
+        kept = {key: value for key, value in kept.items() if key in VERDICT}
+        kept["points"] = {row["id"]: row["points"] for row in record["exercises"]}
     return json.loads(TIME_RAN_OUT.sub(r"\1N", json.dumps(kept)))
 
 
@@ -127,10 +136,12 @@ def test_dask_grades_the_attack_batch_like_the_local_grader(batch):
     local = batch["local"]
     assert batch["done"].returncode == local["done"].returncode == 1, batch["done"].stderr[-2000:]
     wrong = differences(local["records"], batch["records"])
-    wrong += differences({s: {"row": row} for s, row in local["rows"].items()},
-                         {s: {"row": row} for s, row in batch["rows"].items()})
-    wrong += differences({name: {"feedback": text} for name, text in local["feedback"].items()},
-                         {name: {"feedback": text} for name, text in batch["feedback"].items()})
+    wrong += differences({s: {"row": row} for s, row in local["rows"].items() if s not in RACY},
+                         {s: {"row": row} for s, row in batch["rows"].items() if s not in RACY})
+    wrong += differences({name: {"feedback": text} for name, text in local["feedback"].items()
+                          if name.removesuffix(".md") not in RACY},
+                         {name: {"feedback": text} for name, text in batch["feedback"].items()
+                          if name.removesuffix(".md") not in RACY})
     assert not wrong, "the Dask grading differs from the local one:\n" + "\n".join(wrong)
 
 
@@ -204,7 +215,7 @@ def test_a_worker_killed_mid_batch_loses_nothing_and_duplicates_nothing(cluster,
     assert not wrong, "after the kill:\n" + "\n".join(wrong)
     lines = (folder / "out" / "grades.csv").read_text().splitlines()
     assert len(lines) == 1 + len(KILLED_CLASS)
-    client.wait_for_workers(2, timeout=120)  # the nanny restarted the killed worker
+    client.wait_for_workers(2, timeout=RESTART_S)  # the nanny restarted the killed worker
     assert victim[1] in {entry["key"] for entry in seen_on_workers(client)}  # the lost task ran again, elsewhere
 
 
