@@ -4,7 +4,7 @@ Many tests ask the same pages the same kind of question (is something clipped, d
 axe-core find, are the figures readable). Loading a chapter (hundreds of formulas) is most of what such a
 test costs, so a page is loaded once per screen (``SCREENS``) and every probe of that screen runs on that one
 load, in a fixed order: read-only probes first, then axe-core (it adds a script), and last the
-mathematics' fit, which opens every solution and variant. The results are kept as JSON in the run's
+mathematics' fit, which opens every solution and variant and mounts every explorable. The results are kept as JSON in the run's
 build directory (one file per page and screen, written under a lock), so every xdist worker shares them;
 each test then asserts on the probes it is about, exactly as it did on its own load.
 
@@ -18,7 +18,7 @@ import json
 import re
 from pathlib import Path
 
-from measure_math import MEASURE_JS, OPEN_EVERYTHING_JS
+from measure_math import MEASURE_JS, open_everything
 from site_browser import after_layout, wait_for_math, wait_until
 
 DESKTOP = {"width": 1280, "height": 800}
@@ -184,13 +184,10 @@ AXE_RUN = """async (tags) => {
 # The favicon the page names (every page must name the same one).
 ICON = """() => { const l = document.querySelector('link[rel~="icon"]'); return l && l.href; }"""
 
-# How the mathematics fits the column (tools/measure_math.py) with everything a reader can open opened: every
-# exercise variant shown, every <details> open. It changes the page, so it comes last.
-MATH_FIT = f"""async () => {{
-    ({OPEN_EVERYTHING_JS})();
-    await new Promise(laidOut => requestAnimationFrame(() => setTimeout(laidOut, 0)));
-    return ({MEASURE_JS})();
-}}"""
+# How the mathematics fits the column (tools/measure_math.py), measured after measure_math.open_everything:
+# every exercise variant shown, every <details> open, every explorable mounted (those far down the page too).
+# It changes the page, so it comes last.
+MATH_FIT = "math_fit"
 
 AXE = "axe"  # the probe that injects axe-core and runs AXE_RUN: after the read-only ones, it adds a script
 
@@ -208,13 +205,13 @@ SCREENS = {
     "desktop": {"options": {"viewport": DESKTOP, "color_scheme": "light"}, "init": LIGHT_STORAGE,
                 "probes": {"layout_shifts": LAYOUT_SHIFTS, "clipping": CLIPPING, "alt_texts": ARTICLE_ALT_TEXTS,
                            "math_count": MATH_COUNT, "theme": THEME, "typeset": TYPESET, "icon": ICON,
-                           "images": IMAGES_LOADED, AXE: AXE_RUN, "math_fit": MATH_FIT}},
+                           "images": IMAGES_LOADED, AXE: AXE_RUN, MATH_FIT: MEASURE_JS}},
     "desktop-dark": {"options": {"viewport": DESKTOP, "color_scheme": "dark"}, "init": DARK_STORAGE,
                      "probes": {"theme": THEME, "readability": READABILITY, AXE: AXE_RUN}},
     "phone": {"options": {"viewport": PHONE, "device_scale_factor": 2, "is_mobile": True, "has_touch": True},
               "init": "",
               "probes": {"layout_shifts": LAYOUT_SHIFTS, "wide_equations": WIDE_EQUATIONS, "clipping": CLIPPING,
-                         "brackets": BRACKET_AT_LINE_END, "figures": FIGURE_WIDTHS, "math_fit": MATH_FIT}},
+                         "brackets": BRACKET_AT_LINE_END, "figures": FIGURE_WIDTHS, MATH_FIT: MEASURE_JS}},
 }
 
 
@@ -246,6 +243,9 @@ def measure(open_context, chromium, site_url: str, page_name: str, screen: str, 
             if name == AXE:
                 page.add_script_tag(content=axe_source())
                 results[name] = page.evaluate(probe, AXE_TAGS)
+            elif name == MATH_FIT:
+                open_everything(page)
+                results[name] = page.evaluate(probe)
             else:
                 results[name] = page.evaluate(probe)
         results["problems"] = record.problems()

@@ -7,7 +7,10 @@ Reference page, measured in Debian's Chromium by tools/measure_math.py.
   one that still scrolls is a Tab stop with its cue, one that fits is not;
 - no page scrolls sideways;
 - no formula is shrunk below 0.85 of the text's size to fit;
-- no punctuation mark right after an inline formula starts a line of its own.
+- no punctuation mark right after an inline formula starts a line of its own;
+- every explorable is measured mounted, and no formula in its captions, legends, labels, read-outs or aria-live
+  sentence is cut off, lies beyond the column (unless in a box that scrolls, with its cue) or is drawn below
+  0.85 of the running text's size.
 And the Reference part typesets its docstrings' math as math and their prose as prose: no formula holds a
 visible `$` or a run of words.
 """
@@ -27,6 +30,7 @@ pytestmark = [pytest.mark.book, pytest.mark.browser]
 
 HEIGHT = measure_math.HEIGHT
 MAX_SCROLLING_SHARE = 0.10
+EXPLORABLE_DIRECTIVE = re.compile(r"^```\{explorable\}\s+(\w+)", re.M)
 
 
 # The widths measured and the page survey's screen of each (tests/page_survey.py: a phone with touch, a desktop)
@@ -138,3 +142,50 @@ def test_reference_pages_typeset_math_as_math_and_prose_as_prose(built_book):
             at = text.index("$")
             problems.append((page.name, "a visible $", text[max(0, at - 40):at + 40]))
     assert problems == [], "\n".join(map(str, problems[:20]))
+
+
+def explorables_in_sources(pages) -> dict[str, list[str]]:
+    """{page: [explorable names]} as the chapters' sources place them (```{explorable} NAME)."""
+    found = {}
+    for name in pages:
+        source = ROOT / (name.removesuffix(".html") + ".md")
+        if name.startswith("chapters/") and source.is_file():
+            found[name] = EXPLORABLE_DIRECTIVE.findall(source.read_text(encoding="utf-8"))
+    return {name: names for name, names in found.items() if names}
+
+
+@pytest.mark.parametrize("width", measure_math.WIDTHS)
+def test_every_explorable_is_measured_mounted(measured, width):
+    """The explorables load when they near the screen (explorables/loader.js): the measurement starts every one
+    of them, far down the page too, and waits for it, so that their formulas are measured as a reader sees them."""
+    expected = explorables_in_sources(measured[width])
+    assert sum(map(len, expected.values())) >= 10, expected
+    seen = {name: [e["name"] for e in result["explorables"]] for name, result in measured[width].items()
+            if result["explorables"]}
+    assert seen == expected
+    unmounted = [(name, e["id"], "failed" if e["failed"] else "not mounted")
+                 for name, result in measured[width].items() for e in result["explorables"] if not e["ready"]]
+    assert unmounted == [], f"explorables not mounted when measured at {width} px: {unmounted}"
+    without = [name for name in expected if not measured[width][name]["captions"]]
+    assert without == [], f"pages whose explorable showed no formula to measure at {width} px: {without}"
+
+
+@pytest.mark.parametrize("width", measure_math.WIDTHS)
+def test_every_formula_of_an_explorable_fits(measured, width):
+    """Issue 21, point 3: the formulas an explorable writes into its captions, legends, labels, read-outs and
+    aria-live sentence (Unicode text, "R = I + sin θ [n]× + (1 − cos θ)[n]×²") are wholly visible, none runs
+    past the explorable's column unless it lies in a box that scrolls with its cue, and none is drawn below
+    0.85 of the running text's size."""
+    captions = formulas(measured[width], "captions")
+    assert len(captions) > 100, f"only {len(captions)} formulas measured in the explorables"
+    assert any("=" in f["tex"] for _, f in captions) and any(re.search("[α-ω]", f["tex"]) for _, f in captions)
+    clipped = sorted(((f["hidden"], name, f["where"], f["tex"]) for name, f in captions if f["clipped"]),
+                     reverse=True)
+    uncued = [(name, f["where"], f["tex"]) for name, f in captions if f["scrolls"] and not f["cue"]]
+    shrunk = sorted((f["size"], name, f["where"], f["tex"][:60]) for name, f in captions
+                    if f["size"] < measure_math.SHRINK_LIMIT)
+    assert (clipped, uncued, shrunk) == ([], [], []), (
+        f"at {width} px, explorables' formulas cut off (px hidden, page, where, formula):\n"
+        + "\n".join(map(str, clipped[:15])) + "\nin a box that scrolls without a cue:\n"
+        + "\n".join(map(str, uncued[:15])) + f"\ndrawn below {measure_math.SHRINK_LIMIT} of the text's size:\n"
+        + "\n".join(map(str, shrunk[:15])))

@@ -2,8 +2,9 @@
 phone's width (375 px) and a desktop's (1280 px), in Debian's Chromium (headless, offline).
 
 Each page is measured with everything a reader can open opened: every exercise variant shown (the page shows
-one at a time, "New variant" the next) and every <details> open (solutions, hidden cells). For each formula
-that is laid out (not inside a hidden element):
+one at a time, "New variant" the next), every <details> open (solutions, hidden cells) and every explorable
+mounted (they load when they near the screen, explorables/loader.js: each is scrolled into view and awaited).
+For each formula that is laid out (not inside a hidden element):
 
 * inline: how many pixels of it lie outside what the reader can see: beyond its text block (the paragraph,
   list item, table cell, caption... it sits in), beyond an ancestor that clips its overflow, or beyond the
@@ -13,6 +14,13 @@ that is laid out (not inside a hidden element):
   (the SVG's drawn width over its width in ex); below 0.85 is "shrunk".
 * the page: whether it scrolls sideways (the document wider than the viewport).
 * punctuation: a mark right after an inline formula (a comma, a full stop...) that starts a line of its own.
+* an explorable's formulas: explorables/*.js write them as Unicode text ("R = I + sin θ [n]× + ...") in their
+  captions, legends, labels, read-outs and the aria-live sentence, not as MathJax. Every run of formula words
+  there (a word with a Greek letter, an operator, a sub- or superscript, a bracket, _ or ^; a single letter,
+  a number or a function name next to them) is measured like an inline formula: the pixels of it outside what
+  the reader can see (its text block, the explorable's column, a clipping box, the viewport), whether it lies
+  in a box that scrolls sideways and that box's cue, and its font size over the running text's around the
+  explorable.
 
 Usage: python tools/measure_math.py [--site _build/html] [--width 375] [--json out.json] [pages ...]
 (pages as paths inside the site, e.g. chapters/gimbal_lock.html; default: every chapter and reference page)
@@ -26,7 +34,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
-from site_browser import launch, serve, wait_for_math  # noqa: E402
+from site_browser import after_layout, launch, serve, wait_for_math, wait_until  # noqa: E402
 
 WIDTHS = (375, 1280)
 HEIGHT = 812
@@ -37,6 +45,21 @@ OPEN_EVERYTHING_JS = """() => {
   document.querySelectorAll('.rotlib-hidden').forEach(e => e.classList.remove('rotlib-hidden'));
   document.querySelectorAll('details').forEach(d => { d.open = true; });
 }"""
+
+# Every explorable started: each is scrolled into view in turn (the loader's IntersectionObserver sees it
+# within a frame), then the page goes back to its top. EXPLORABLES_MOUNTED says when all have mounted or failed.
+MOUNT_EXPLORABLES_JS = """async () => {
+  const boxes = [...document.querySelectorAll('.rotlib-explorable')];
+  for (const box of boxes) {
+    if (box.hasAttribute('data-ready') || box.classList.contains('rx-failed')) continue;
+    box.scrollIntoView({block: 'center'});
+    await new Promise(seen => requestAnimationFrame(() => requestAnimationFrame(seen)));
+  }
+  window.scrollTo(0, 0);
+  return boxes.length;
+}"""
+EXPLORABLES_MOUNTED = """() => [...document.querySelectorAll('.rotlib-explorable')]
+  .every(box => box.hasAttribute('data-ready') || box.classList.contains('rx-failed'))"""
 
 MEASURE_JS = """() => {
   const BLOCK = new Set(['block', 'list-item', 'table-cell', 'flow-root', 'table-caption', 'flex', 'grid']);
@@ -80,6 +103,14 @@ MEASURE_JS = """() => {
       right = Math.min(right, start + e.clientWidth);
     }
     return [Math.max(left, 0), Math.min(right, document.documentElement.clientWidth)];
+  };
+  // The box that scrolls sideways around an element (its content wider than it), if any.
+  const scrollerOf = el => {
+    for (let e = el.parentElement; e && e !== document.body; e = e.parentElement) {
+      const overflow = getComputedStyle(e).overflowX;
+      if ((overflow === 'auto' || overflow === 'scroll') && e.scrollWidth > e.clientWidth + 1) return e;
+    }
+    return null;
   };
   const size = el => {
     const own = parseFloat(getComputedStyle(el).fontSize);
@@ -130,8 +161,85 @@ MEASURE_JS = """() => {
     inline.push({where: where(el), tex: label(el), clipped: hidden > 1, hidden: Math.round(hidden),
                  tabindex: el.getAttribute('tabindex'), size: size(el), ...punctuationAfter(el)});
   }
+  // The explorables' formulas, written by explorables/*.js as Unicode text (see the module's docstring).
+  const CAPTIONS = '.rx-title, figcaption, caption, legend, label, .rx-value, .rx-live, .rx-note, .rx-msg, ' +
+                   '.rx-preset, .rx-table th';
+  const MARK = /[\\u0370-\\u03ff=+\\u2212\\u00d7\\u00b7\\u00b2\\u00b3\\u00b9\\u2070-\\u209f\\u1d40-\\u1d6a\\u2032-\\u2034\\u2211\\u221a\\u2248-\\u2265\\u2192_^|\\[\\]*\\/]/;
+  const FUNCTION = /^(sin|cos|tan|exp|log|det|max|min|atan2|arccos|lerp|nlerp|slerp|R[xyz]\\(.*)$/;
+  const PROSE_PAIR = /^(of|to|by|in|is|at|on|or|an|as|it|be|if|up|no|so|we|do)$/i;
+  const formulaWord = word => {
+    if (MARK.test(word)) return true;
+    const bare = word.replace(/^[(\\[{"'\\u201c\\u2018]+|[)\\]},.;:!?"'\\u201d\\u2019]+$/g, '');
+    return /^[A-Za-z]$/.test(bare) && bare !== 'a' || /^[A-Za-z]{2}$/.test(bare) && !PROSE_PAIR.test(bare)
+      || /^[\\u2212+-]?\\d[\\d.,]*\\u00b0?$/.test(bare) || FUNCTION.test(bare);
+  };
+  const formulasOf = caption => {  // [[start node, offset], [end node, offset], text] per run of formula words
+    const chars = [];
+    const walker = document.createTreeWalker(caption, NodeFilter.SHOW_TEXT);
+    for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+      const owner = node.parentElement;
+      if (owner.closest(CAPTIONS) !== caption || owner.closest('.rx-sr') || !shown(owner)) continue;
+      for (let i = 0; i < node.length; i++) chars.push([node, i, node.data[i]]);
+    }
+    const words = [];
+    for (let k = 0; k < chars.length; k++) {
+      if (/\\s/.test(chars[k][2])) continue;
+      let end = k;
+      while (end + 1 < chars.length && !/\\s/.test(chars[end + 1][2])) end++;
+      words.push([k, end, chars.slice(k, end + 1).map(c => c[2]).join('')]);
+      k = end;
+    }
+    const runs = [];
+    for (let w = 0; w < words.length; w++) {
+      if (!formulaWord(words[w][2])) continue;
+      let last = w;
+      while (last + 1 < words.length && formulaWord(words[last + 1][2])) last++;
+      const [from, to] = [chars[words[w][0]], chars[words[last][1]]];
+      runs.push([from, to, words.slice(w, last + 1).map(x => x[2]).join(' ')]);
+      w = last;
+    }
+    return runs;
+  };
+  const explorables = [], captions = [];
+  for (const box of document.querySelectorAll('.rotlib-explorable')) {
+    explorables.push({id: box.id, name: box.dataset.explorable, ready: box.hasAttribute('data-ready'),
+                      failed: box.classList.contains('rx-failed')});
+    const frame = box.getBoundingClientRect(), style = getComputedStyle(box);
+    const columnLeft = frame.left + box.clientLeft + parseFloat(style.paddingLeft);
+    const columnRight = frame.left + box.clientLeft + box.clientWidth - parseFloat(style.paddingRight);
+    const text = parseFloat(getComputedStyle(box.parentElement).fontSize);
+    for (const caption of box.querySelectorAll(CAPTIONS)) {
+      if (!shown(caption)) continue;
+      const ownBlock = getComputedStyle(caption).display !== 'inline';
+      const block = (ownBlock ? caption : textBlock(caption)).getBoundingClientRect();
+      const scroller = scrollerOf(caption);
+      let [left, right] = visibleSpan(caption);
+      if (!scroller) { left = Math.max(left, columnLeft); right = Math.min(right, columnRight); }
+      const lo = Math.max(left, block.left), hi = Math.min(right, block.right);
+      const seen = scroller && scroller.getBoundingClientRect();
+      const cue = !!scroller && !!scroller.dataset.more &&
+        /gradient/.test(getComputedStyle(scroller).maskImage || getComputedStyle(scroller).webkitMaskImage || '');
+      for (const [[startNode, start], [endNode, end], tex] of formulasOf(caption)) {
+        const range = document.createRange();
+        range.setStart(startNode, start);
+        range.setEnd(endNode, end + 1);
+        let hidden = 0, width = 0, outOfView = false;
+        for (const rect of range.getClientRects()) {
+          if (rect.width <= 0) continue;
+          width = Math.max(width, rect.width);
+          hidden = Math.max(hidden, rect.right - hi, lo - rect.left);
+          if (seen && (rect.right > seen.left + scroller.clientLeft + scroller.clientWidth + 1 ||
+                       rect.left < seen.left + scroller.clientLeft - 1)) outOfView = true;
+        }
+        captions.push({where: box.id + ' ' + caption.tagName.toLowerCase() + (caption.className ? '.' + caption.className.split(' ')[0] : ''),
+                       tex: tex.slice(0, 90), clipped: hidden > 1, hidden: Math.round(hidden), width: Math.round(width),
+                       column: Math.round(columnRight - columnLeft), scrolls: outOfView, cue,
+                       size: Math.round(parseFloat(getComputedStyle(startNode.parentElement).fontSize) / text * 1000) / 1000});
+      }
+    }
+  }
   const root = document.documentElement;
-  return {pageScroll: root.scrollWidth - root.clientWidth, inline, display};
+  return {pageScroll: root.scrollWidth - root.clientWidth, inline, display, explorables, captions};
 }"""
 
 
@@ -146,15 +254,21 @@ def site_pages(site: Path) -> list[str]:
 
 
 def measure_page(page, url: str) -> dict:
-    """One page's numbers (MEASURE_JS) with every variant shown and every <details> open."""
+    """One page's numbers (MEASURE_JS) with every variant shown, every <details> open, every explorable mounted."""
     response = page.goto(url, wait_until="load")
     if response is None or not response.ok:
         raise RuntimeError(f"{url}: HTTP {response.status if response else 'no response'}")
     wait_for_math(page, timeout_ms=60000)
-    page.evaluate(OPEN_EVERYTHING_JS)
-    page.wait_for_function("() => new Promise(r => requestAnimationFrame(() => setTimeout(() => r(true), 0)))",
-                           timeout=60000)
+    open_everything(page)
     return page.evaluate(MEASURE_JS)
+
+
+def open_everything(page) -> None:
+    """Show every variant, open every <details>, mount every explorable, and return once that is laid out."""
+    page.evaluate(OPEN_EVERYTHING_JS)
+    page.evaluate(MOUNT_EXPLORABLES_JS)
+    wait_until(page, EXPLORABLES_MOUNTED, "every explorable of the page to mount (data-ready) or fail (rx-failed)")
+    after_layout(page)
 
 
 def summary(results: dict[str, dict]) -> dict:
