@@ -271,10 +271,17 @@ def open_everything(page) -> None:
     after_layout(page)
 
 
+def unfit(formula: dict) -> bool:
+    """An explorable's formula the reader cannot read whole: cut off, in a box that scrolls without a cue, or
+    drawn below SHRINK_LIMIT of the text's size."""
+    return formula["clipped"] or formula["scrolls"] and not formula["cue"] or formula["size"] < SHRINK_LIMIT
+
+
 def summary(results: dict[str, dict]) -> dict:
     """Counts over pages: formulas, clipped inline formulas, scrolling displays (of the chapters apart), shrunk."""
     out = {"inline": 0, "clipped": 0, "display": 0, "scrolls": 0, "chapter_display": 0, "chapter_scrolls": 0,
-           "shrunk": 0, "pages_scrolling": 0, "punctuation_after": 0, "punctuation_alone": 0}
+           "shrunk": 0, "pages_scrolling": 0, "punctuation_after": 0, "punctuation_alone": 0,
+           "explorables": 0, "explorables_unmounted": 0, "explorable_formulas": 0, "explorable_formulas_unfit": 0}
     for name, result in results.items():
         out["inline"] += len(result["inline"])
         out["clipped"] += sum(f["clipped"] for f in result["inline"])
@@ -287,6 +294,10 @@ def summary(results: dict[str, dict]) -> dict:
         out["pages_scrolling"] += result["pageScroll"] > 1
         out["punctuation_after"] += sum("punctuation" in f for f in result["inline"])
         out["punctuation_alone"] += sum(bool(f.get("punctuationAlone")) for f in result["inline"])
+        out["explorables"] += len(result["explorables"])
+        out["explorables_unmounted"] += sum(not e["ready"] for e in result["explorables"])
+        out["explorable_formulas"] += len(result["captions"])
+        out["explorable_formulas_unfit"] += sum(map(unfit, result["captions"]))
     return out
 
 
@@ -316,12 +327,15 @@ def main() -> int:
                       f"{s['scrolls']} scroll (chapters {s['chapter_scrolls']}/{s['chapter_display']}); "
                       f"{s['shrunk']} shrunk; {s['pages_scrolling']} pages scroll sideways; "
                       f"{s['punctuation_alone']} of {s['punctuation_after']} punctuation marks after a formula "
-                      "start a line")
+                      f"start a line; {s['explorables']} explorables ({s['explorables_unmounted']} not mounted), "
+                      f"{s['explorable_formulas_unfit']} of their {s['explorable_formulas']} formulas do not fit")
                 for name, result in results.items():
                     clipped = [f for f in result["inline"] if f["clipped"]]
                     scrolls = [f for f in result["display"] if f["scrolls"]]
+                    unfit_formulas = [f for f in result["captions"] if unfit(f)]
                     print(f"  {name}: {len(clipped)} clipped, {len(scrolls)}/{len(result['display'])} scroll, "
-                          f"page +{result['pageScroll']}px; worst inline: "
+                          f"page +{result['pageScroll']}px; explorables' formulas "
+                          f"{len(unfit_formulas)}/{len(result['captions'])} unfit; worst inline: "
                           + "; ".join(f"{f['hidden']}px {f['tex'][:50]!r}" for f in
                                       sorted(clipped, key=lambda f: -f["hidden"])[:2]))
             browser.close()
