@@ -7,7 +7,7 @@ Reference page, measured in Debian's Chromium by tools/measure_math.py.
   one that still scrolls is a Tab stop with its cue, one that fits is not;
 - no page scrolls sideways;
 - no formula is shrunk below 0.85 of the text's size to fit;
-- no punctuation mark right after an inline formula starts a line of its own;
+- a punctuation mark right after an inline formula stands right after the formula's last piece;
 - every explorable is measured mounted, and no formula in its captions, legends, labels, read-outs or aria-live
   sentence is cut off, lies beyond the column (unless in a box that scrolls, with its cue) or is drawn below
   0.85 of the running text's size.
@@ -70,15 +70,16 @@ def test_no_inline_formula_is_cut_off(measured, width):
 
 
 @pytest.mark.parametrize("width", measure_math.WIDTHS)
-def test_no_punctuation_mark_starts_a_line_after_an_inline_formula(measured, width):
-    """A comma or full stop right after an inline formula stays on the line of the formula's last piece: on a
-    phone Chromium put it alone at the start of the next line after about one formula in twenty that MathJax
-    breaks (issue 21; _ext/lighten.py keeps the mark with the formula)."""
+def test_a_punctuation_mark_after_an_inline_formula_stands_right_after_it(measured, width):
+    """A comma or full stop right after an inline formula stands right after the formula's last piece, on its
+    line: on a phone Chromium put it alone at the start of the next line after about one formula in twenty that
+    MathJax breaks (_ext/lighten.py keeps the mark with the formula), and while the theme laid out an inline
+    formula as one inline-flex box, a broken formula's mark stood at the end of its first line (issue 21)."""
     followed = [(name, f) for name, f in formulas(measured[width], "inline") if "punctuation" in f]
     assert len(followed) > 500, f"only {len(followed)} inline formulas with a punctuation mark after them measured"
-    alone = [(name, f["where"], f["punctuation"], f["tex"][:60]) for name, f in followed if f["punctuationAlone"]]
-    assert alone == [], (f"{len(alone)} punctuation mark(s) after an inline formula start a line at {width} px "
-                         "(page, where, mark, formula):\n" + "\n".join(map(str, alone[:25])))
+    apart = [(name, f["where"], f["punctuation"], f["tex"][:60]) for name, f in followed if f["punctuationApart"]]
+    assert apart == [], (f"{len(apart)} punctuation mark(s) after an inline formula stand apart from it at {width} "
+                         "px (page, where, mark, formula):\n" + "\n".join(map(str, apart[:25])))
 
 
 def test_few_display_formulas_scroll_on_a_phone_and_none_on_a_desktop(measured):

@@ -13,7 +13,8 @@ For each formula that is laid out (not inside a hidden element):
 * size: the formula's font size over the font size of the text around it, times how much its drawing is shrunk
   (the SVG's drawn width over its width in ex); below 0.85 is "shrunk".
 * the page: whether it scrolls sideways (the document wider than the viewport).
-* punctuation: a mark right after an inline formula (a comma, a full stop...) that starts a line of its own.
+* punctuation: a mark right after an inline formula (a comma, a full stop...) that does not stand right after
+  the formula's last piece, on its line.
 * an explorable's formulas: explorables/*.js write them as Unicode text ("R = I + sin θ [n]× + ...") in their
   captions, legends, labels, read-outs and the aria-live sentence, not as MathJax. Every run of formula words
   there (a word with a Greek letter, an operator, a sub- or superscript, a bracket, _ or ^; a single letter,
@@ -93,7 +94,7 @@ MEASURE_JS = """() => {
     let left = -Infinity, right = Infinity;
     for (let e = el.parentElement; e && e !== document.documentElement && e !== document.body; e = e.parentElement) {
       const style = getComputedStyle(e);
-      if (style.overflowX === 'visible') continue;
+      if (style.overflowX === 'visible' || style.display === 'inline') continue;  // (inline boxes clip nothing)
       const r = e.getBoundingClientRect();
       const start = r.left + e.clientLeft;
       if ((style.overflowX === 'auto' || style.overflowX === 'scroll') && e.scrollWidth > e.clientWidth) {
@@ -124,8 +125,9 @@ MEASURE_JS = """() => {
     }
     return own / around * drawn;
   };
-  // A punctuation mark right after the formula (", then"): whether it starts a line of its own, away from the
-  // formula's last piece (a broken formula is drawn as several SVGs, one per piece).
+  // A punctuation mark right after the formula (", then"): whether it stands apart from the formula's last piece
+  // (a broken formula is drawn as several SVGs, one per piece): not on that piece's line, or not right after it
+  // (a mark starting the next line; a mark at the end of the first line of a formula laid out as one box).
   const punctuationAfter = el => {
     const next = el.parentElement.nextSibling;
     if (!next || next.nodeType !== Node.TEXT_NODE || !/^[,.;:!?)\\]}\\u2019\\u201d]/.test(next.data)) return {};
@@ -135,7 +137,9 @@ MEASURE_JS = """() => {
     range.setEnd(next, 1);
     const mark = range.getClientRects()[0], last = pieces.length && pieces[pieces.length - 1].getBoundingClientRect();
     if (!mark || !last) return {};
-    return {punctuation: next.data[0], punctuationAlone: mark.top >= last.bottom - 2 || mark.right <= last.left};
+    const onItsLine = mark.top < last.bottom - 2 && mark.bottom > last.top + 2;
+    return {punctuation: next.data[0],
+            punctuationApart: !onItsLine || mark.left < last.left || Math.abs(mark.left - last.right) > 4};
   };
   const inline = [], display = [];
   for (const el of document.querySelectorAll('mjx-container[jax]')) {
@@ -280,7 +284,7 @@ def unfit(formula: dict) -> bool:
 def summary(results: dict[str, dict]) -> dict:
     """Counts over pages: formulas, clipped inline formulas, scrolling displays (of the chapters apart), shrunk."""
     out = {"inline": 0, "clipped": 0, "display": 0, "scrolls": 0, "chapter_display": 0, "chapter_scrolls": 0,
-           "shrunk": 0, "pages_scrolling": 0, "punctuation_after": 0, "punctuation_alone": 0,
+           "shrunk": 0, "pages_scrolling": 0, "punctuation_after": 0, "punctuation_apart": 0,
            "explorables": 0, "explorables_unmounted": 0, "explorable_formulas": 0, "explorable_formulas_unfit": 0}
     for name, result in results.items():
         out["inline"] += len(result["inline"])
@@ -293,7 +297,7 @@ def summary(results: dict[str, dict]) -> dict:
         out["shrunk"] += sum(f["size"] < SHRINK_LIMIT for f in result["inline"] + result["display"])
         out["pages_scrolling"] += result["pageScroll"] > 1
         out["punctuation_after"] += sum("punctuation" in f for f in result["inline"])
-        out["punctuation_alone"] += sum(bool(f.get("punctuationAlone")) for f in result["inline"])
+        out["punctuation_apart"] += sum(bool(f.get("punctuationApart")) for f in result["inline"])
         out["explorables"] += len(result["explorables"])
         out["explorables_unmounted"] += sum(not e["ready"] for e in result["explorables"])
         out["explorable_formulas"] += len(result["captions"])
@@ -326,8 +330,8 @@ def main() -> int:
                 print(f"{width} px: {s['inline']} inline, {s['clipped']} clipped; {s['display']} display, "
                       f"{s['scrolls']} scroll (chapters {s['chapter_scrolls']}/{s['chapter_display']}); "
                       f"{s['shrunk']} shrunk; {s['pages_scrolling']} pages scroll sideways; "
-                      f"{s['punctuation_alone']} of {s['punctuation_after']} punctuation marks after a formula "
-                      f"start a line; {s['explorables']} explorables ({s['explorables_unmounted']} not mounted), "
+                      f"{s['punctuation_apart']} of {s['punctuation_after']} punctuation marks after a formula "
+                      f"stand apart from it; {s['explorables']} explorables ({s['explorables_unmounted']} not mounted), "
                       f"{s['explorable_formulas_unfit']} of their {s['explorable_formulas']} formulas do not fit")
                 for name, result in results.items():
                     clipped = [f for f in result["inline"] if f["clipped"]]

@@ -126,6 +126,27 @@ function fitRule([level, width]) {
          `  ${box} > svg[data-fit="${level}"] {\n    display: inline;\n  }\n}\n`;
 }
 
+// TeX never breaks right after an opening bracket (an operator there is unary), MathJax 4's inline breaking
+// did ("1·((" at a line's end, "−sin α)" starting the next): such a break point stays, as its space, but not
+// as a place to break (data-nobreak, NO_BREAK_AFTER_OPENING below).
+const OPENING = new Set(["28", "5B", "7B", "27E8", "230A", "2308"]);  // ( [ { ⟨ ⌊ ⌈, any size (MathJax's glyph ids end in the code)
+const NO_BREAK_AFTER_OPENING = '\nmjx-container[jax="SVG"] mjx-break[data-nobreak] {\n  white-space: nowrap;\n}\n';
+
+function keepOpeningsWithWhatFollows(adaptor, container) {
+  let before = null;
+  for (const node of adaptor.childNodes(container)) {
+    if (adaptor.kind(node) === "svg") {
+      before = node;
+    } else if (adaptor.kind(node) === "mjx-break" && before) {
+      const glyphs = adaptor.tags(before, "use");
+      const last = glyphs.length ? adaptor.getAttribute(glyphs[glyphs.length - 1], "href") || "" : "";
+      if (OPENING.has(last.slice(last.lastIndexOf("-") + 1))) {
+        adaptor.setAttribute(node, "data-nobreak", "");
+      }
+    }
+  }
+}
+
 function svgOf(adaptor, container) {
   return adaptor.childNodes(container).find((node) => adaptor.kind(node) === "svg");
 }
@@ -159,6 +180,9 @@ async function renderV4(request, dir) {
   for (const [index, [source, display]] of request.formulas.entries()) {
     try {
       const container = await render(source, !!display, widths[0]);
+      if (!display) {
+        keepOpeningsWithWhatFollows(adaptor, container);
+      }
       if (display) {
         let last = svgOf(adaptor, container), lastWidth = widthEx(adaptor, container), drawings = 1;
         for (const target of widths.slice(1)) {
@@ -193,7 +217,8 @@ async function renderV4(request, dir) {
   }
   // (a narrower drawing's rule after a wider one's: where both apply, the narrower wins)
   const rules = [...fits.values()].sort((a, b) => a[0] - b[0] || b[1] - a[1]).map(fitRule).join("");
-  const css = adaptor.textContent(MathJax.svgStylesheet()) + GLYPH_STROKE + ASSISTIVE_AS_TEXT + FIT_BASE + rules;
+  const css = adaptor.textContent(MathJax.svgStylesheet()) + GLYPH_STROKE + ASSISTIVE_AS_TEXT + NO_BREAK_AFTER_OPENING +
+              FIT_BASE + rules;
   return {html, glyphs, css, errors, version: MathJax.version};
 }
 
