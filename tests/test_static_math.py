@@ -153,6 +153,19 @@ def test_a_long_inline_formula_breaks_like_text_at_its_relations_and_operators(t
     assert len(mathml(text)) == 1  # one MathML copy for the whole formula
 
 
+def test_an_inline_formula_never_breaks_right_after_an_opening_bracket(tmp_path):
+    """TeX's rule: a minus right after an opening bracket is unary, no place to break; MathJax 4 put a break
+    point there ("1·((" at a line's end on a phone, issue 21). It keeps its space but is no break (nowrap)."""
+    tex = r"x = (-\sin\alpha, \cos\alpha, 0) + \bigl(-a\bigr) + [-b]"
+    text = render_pages(tmp_path, {"p.html": page_with("<p>", inline(tex), "</p>")})["p.html"]
+    breaks = re.findall(r"<mjx-break[^>]*>", re.search(r"<mjx-container.*?</mjx-container>", text, re.S).group(0))
+    kept = [b for b in breaks if "data-nobreak" in b]
+    assert len(kept) == tex.count("(-") + tex.count("[-"), breaks
+    assert len(breaks) - len(kept) == tex.count("=") + tex.count("+"), breaks  # before each top-level = and +
+    css = (tmp_path / "site" / static_math.SITE_DIR / "math.css").read_text()
+    assert re.search(r"mjx-break\[data-nobreak\]\s*\{\s*white-space:\s*nowrap", css), css[-500:]
+
+
 def test_a_long_display_formula_gets_a_second_drawing_broken_for_a_phone(tmp_path):
     long = (r"\dot{\mathbf v}' = \dot q\,\mathbf v\,q^* + q\,\mathbf v\,\dot q^* = 	frac12(\omega\mathbf v' - "
             r"\mathbf v'\omega) = 	frac12(\omega\mathbf v' - \mathbf v'\omega) = oldsymbol\omega	imes\mathbf v'")
