@@ -168,7 +168,9 @@ MEASURE_JS = """() => {
   // The explorables' formulas, written by explorables/*.js as Unicode text (see the module's docstring).
   const CAPTIONS = '.rx-title, figcaption, caption, legend, label, .rx-value, .rx-live, .rx-note, .rx-msg, ' +
                    '.rx-preset, .rx-table th';
-  const MARK = /[\\u0370-\\u03ff=+\\u2212\\u00d7\\u00b7\\u00b2\\u00b3\\u00b9\\u2070-\\u209f\\u1d40-\\u1d6a\\u2032-\\u2034\\u2211\\u221a\\u2248-\\u2265\\u2192_^|\\[\\]*\\/]/;
+  // (Greek; = + − × ·; super- and subscripts ² ³ ¹ ⁰-ₜ ᵀ-ᵪ; primes; ∑ √ ≈-≥ →; _ ^ | [ ] * /)
+  const MARK = new RegExp('[\\u0370-\\u03ff=+\\u2212\\u00d7\\u00b7\\u00b2\\u00b3\\u00b9\\u2070-\\u209f\\u1d40-\\u1d6a' +
+                          '\\u2032-\\u2034\\u2211\\u221a\\u2248-\\u2265\\u2192_^|\\\\[\\\\]*/]');
   const FUNCTION = /^(sin|cos|tan|exp|log|det|max|min|atan2|arccos|lerp|nlerp|slerp|R[xyz]\\(.*)$/;
   const PROSE_PAIR = /^(of|to|by|in|is|at|on|or|an|as|it|be|if|up|no|so|we|do)$/i;
   const formulaWord = word => {
@@ -232,13 +234,14 @@ MEASURE_JS = """() => {
           if (rect.width <= 0) continue;
           width = Math.max(width, rect.width);
           hidden = Math.max(hidden, rect.right - hi, lo - rect.left);
-          if (seen && (rect.right > seen.left + scroller.clientLeft + scroller.clientWidth + 1 ||
-                       rect.left < seen.left + scroller.clientLeft - 1)) outOfView = true;
+          const inside = seen && seen.left + scroller.clientLeft;
+          if (seen && (rect.right > inside + scroller.clientWidth + 1 || rect.left < inside - 1)) outOfView = true;
         }
-        captions.push({where: box.id + ' ' + caption.tagName.toLowerCase() + (caption.className ? '.' + caption.className.split(' ')[0] : ''),
-                       tex: tex.slice(0, 90), clipped: hidden > 1, hidden: Math.round(hidden), width: Math.round(width),
-                       column: Math.round(columnRight - columnLeft), scrolls: outOfView, cue,
-                       size: Math.round(parseFloat(getComputedStyle(startNode.parentElement).fontSize) / text * 1000) / 1000});
+        const kind = caption.tagName.toLowerCase() + (caption.className ? '.' + caption.className.split(' ')[0] : '');
+        const own = parseFloat(getComputedStyle(startNode.parentElement).fontSize);
+        captions.push({where: box.id + ' ' + kind, tex: tex.slice(0, 90), clipped: hidden > 1,
+                       hidden: Math.round(hidden), width: Math.round(width), column: Math.round(columnRight - columnLeft),
+                       scrolls: outOfView, cue, size: Math.round(own / text * 1000) / 1000});
       }
     }
   }
@@ -331,7 +334,8 @@ def main() -> int:
                       f"{s['scrolls']} scroll (chapters {s['chapter_scrolls']}/{s['chapter_display']}); "
                       f"{s['shrunk']} shrunk; {s['pages_scrolling']} pages scroll sideways; "
                       f"{s['punctuation_apart']} of {s['punctuation_after']} punctuation marks after a formula "
-                      f"stand apart from it; {s['explorables']} explorables ({s['explorables_unmounted']} not mounted), "
+                      f"stand apart from it; {s['explorables']} explorables "
+                      f"({s['explorables_unmounted']} not mounted), "
                       f"{s['explorable_formulas_unfit']} of their {s['explorable_formulas']} formulas do not fit")
                 for name, result in results.items():
                     clipped = [f for f in result["inline"] if f["clipped"]]

@@ -1,11 +1,11 @@
 """Screenshots of the three formulas issue 21 names as the worst on a phone, at 375 px, light and dark.
 
-The formulas: the proof under the Jacobian theorem in Gimbal lock ("det J_A = 1·((−sin α)(sin α cos β) − …"),
-the projection in "Job two" of Rotation matrices ("ᴬP_x = P·X̂_A = (X̂_B·X̂_A)ᴮP_x + …") and the solution of the
+The formulas: the proof under the Jacobian theorem in Gimbal lock ("det J_A = 1·((−sin α)(sin α cos β)
+− …"), the projection in "Job two" of Rotation matrices ("ᴬP_x = P·X̂_A = (X̂_B·X̂_A)ᴮP_x + …") and the solution of the
 quaternion product exercise in Quaternions, opened ("pq = (ae − bf − cg − dh) + …"). Each shot is the block
-that holds the formula (its paragraph; in the solution, from its "Show solution" on), the viewport's whole width, on the page survey's phone
-(tests/page_survey.py: 375 x 812 CSS px, touch, device scale 2), in Debian's Chromium; stored as palette PNGs
-(`docs/screenshots/phone-math/<page>-<label>-<light|dark>.png`).
+that holds the formula (its paragraph; in the solution, from its "Show solution" on), the viewport's whole
+width, on the page survey's phone (tests/page_survey.py: 375 x 812 CSS px, touch, device scale 2), in Debian's
+Chromium; stored as palette PNGs (`docs/screenshots/phone-math/<page>-<label>-<light|dark>.png`).
 
 Usage: python tools/screenshot_math.py --site _build/html --label after [--out docs/screenshots/phone-math]
 (``--label before`` for a build of the commit before the change, e.g. d48f9cc^, built in a scratch clone)
@@ -58,8 +58,10 @@ FIND_JS = """([anchor, solution]) => {
     block.dataset.rotlibShot = '1';
     return true;
 }"""
-BOX_JS = """() => { const boxes = [...document.querySelectorAll('[data-rotlib-shot]')].map(e => e.getBoundingClientRect());
-                   return {top: Math.min(...boxes.map(r => r.top)), bottom: Math.max(...boxes.map(r => r.bottom))}; }"""
+BOX_JS = """() => {
+    const boxes = [...document.querySelectorAll('[data-rotlib-shot]')].map(e => e.getBoundingClientRect());
+    return {top: Math.min(...boxes.map(r => r.top)), bottom: Math.max(...boxes.map(r => r.bottom))};
+}"""
 
 
 def shoot(page, url: str, anchor: str, solution: bool) -> bytes:
