@@ -75,24 +75,35 @@ WIDE_EQUATIONS = """() => ({
         .map(e => ({overflow: getComputedStyle(e).overflowX, width: e.clientWidth})),
 })"""
 
+# An opening bracket whose next character (or formula: its first piece, since an inline formula flows with the
+# text and may break, its own text is not the page's) starts a later line.
 BRACKET_AT_LINE_END = """() => {
     const found = [];
+    const inFormula = n => n.parentElement && n.parentElement.closest('mjx-container');
+    const accept = n => inFormula(n) ? NodeFilter.FILTER_REJECT
+        : n.nodeType === Node.ELEMENT_NODE && !n.matches('mjx-container') ? NodeFilter.FILTER_SKIP : NodeFilter.FILTER_ACCEPT;
     for (const root of document.querySelectorAll('.rotlib-variant:not(.rotlib-hidden), .rotlib-exercise-title, .rotlib-format')) {
-        const walker = document.createTreeWalker(root, NodeFilter.SHOW_TEXT);
-        const chars = [];
+        const walker = document.createTreeWalker(root, NodeFilter.SHOW_TEXT | NodeFilter.SHOW_ELEMENT, {acceptNode: accept});
+        const items = [];  // [text node, offset] per character, or [formula, -1]
         for (let node = walker.nextNode(); node; node = walker.nextNode()) {
-            if (node.parentElement.closest('mjx-container, script, .rotlib-interactive, details')) continue;
-            for (let i = 0; i < node.length; i++) chars.push([node, i]);
+            if ((node.parentElement || node).closest('script, .rotlib-interactive, details')) continue;
+            if (node.nodeType === Node.ELEMENT_NODE) { items.push([node, -1]); continue; }
+            for (let i = 0; i < node.length; i++) items.push([node, i]);
         }
-        const rect = ([node, i]) => { const r = document.createRange(); r.setStart(node, i); r.setEnd(node, i + 1);
-                                      return r.getClientRects()[0]; };
-        for (let k = 0; k < chars.length; k++) {
-            const [node, i] = chars[k];
-            if (!'([{'.includes(node.data[i])) continue;
+        const rect = ([node, i]) => {
+            if (i < 0) return [...node.querySelectorAll(':scope > svg')].map(s => s.getBoundingClientRect())
+                                  .find(r => r.width > 0);
+            const r = document.createRange(); r.setStart(node, i); r.setEnd(node, i + 1);
+            return r.getClientRects()[0];
+        };
+        const blank = ([node, i]) => i >= 0 && /\\s/.test(node.data[i]);
+        for (let k = 0; k < items.length; k++) {
+            const [node, i] = items[k];
+            if (i < 0 || !'([{'.includes(node.data[i])) continue;
             let j = k + 1;
-            while (j < chars.length && /\\s/.test(chars[j][0].data[chars[j][1]])) j++;
-            if (j >= chars.length) continue;
-            const a = rect(chars[k]), b = rect(chars[j]);
+            while (j < items.length && blank(items[j])) j++;
+            if (j >= items.length) continue;
+            const a = rect(items[k]), b = rect(items[j]);
             if (a && b && b.top > a.bottom - 2) found.push(node.data.slice(Math.max(0, i - 20), i + 20));
         }
     }
