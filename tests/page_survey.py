@@ -4,7 +4,7 @@ Many tests ask the same pages the same kind of question (is something clipped, d
 axe-core find, are the figures readable). Loading a chapter (hundreds of formulas) is most of what such a
 test costs, so a page is loaded once per screen (``SCREENS``) and every probe of that screen runs on that one
 load, in a fixed order: read-only probes first, then axe-core (it adds a script), and last the
-mathematics' fit, which opens every solution and variant. The results are kept as JSON in the run's
+mathematics' fit, which opens every solution and variant and mounts every explorable. The results are kept as JSON in the run's
 build directory (one file per page and screen, written under a lock), so every xdist worker shares them;
 each test then asserts on the probes it is about, exactly as it did on its own load.
 
@@ -18,7 +18,7 @@ import json
 import re
 from pathlib import Path
 
-from measure_math import MEASURE_JS, OPEN_EVERYTHING_JS
+from measure_math import MEASURE_JS, open_everything
 from site_browser import after_layout, wait_for_math, wait_until
 
 DESKTOP = {"width": 1280, "height": 800}
@@ -75,24 +75,35 @@ WIDE_EQUATIONS = """() => ({
         .map(e => ({overflow: getComputedStyle(e).overflowX, width: e.clientWidth})),
 })"""
 
+# An opening bracket whose next character (or formula: its first piece, since an inline formula flows with the
+# text and may break, its own text is not the page's) starts a later line.
 BRACKET_AT_LINE_END = """() => {
     const found = [];
+    const inFormula = n => n.parentElement && n.parentElement.closest('mjx-container');
+    const accept = n => inFormula(n) ? NodeFilter.FILTER_REJECT
+        : n.nodeType === Node.ELEMENT_NODE && !n.matches('mjx-container') ? NodeFilter.FILTER_SKIP : NodeFilter.FILTER_ACCEPT;
     for (const root of document.querySelectorAll('.rotlib-variant:not(.rotlib-hidden), .rotlib-exercise-title, .rotlib-format')) {
-        const walker = document.createTreeWalker(root, NodeFilter.SHOW_TEXT);
-        const chars = [];
+        const walker = document.createTreeWalker(root, NodeFilter.SHOW_TEXT | NodeFilter.SHOW_ELEMENT, {acceptNode: accept});
+        const items = [];  // [text node, offset] per character, or [formula, -1]
         for (let node = walker.nextNode(); node; node = walker.nextNode()) {
-            if (node.parentElement.closest('mjx-container, script, .rotlib-interactive, details')) continue;
-            for (let i = 0; i < node.length; i++) chars.push([node, i]);
+            if ((node.parentElement || node).closest('script, .rotlib-interactive, details')) continue;
+            if (node.nodeType === Node.ELEMENT_NODE) { items.push([node, -1]); continue; }
+            for (let i = 0; i < node.length; i++) items.push([node, i]);
         }
-        const rect = ([node, i]) => { const r = document.createRange(); r.setStart(node, i); r.setEnd(node, i + 1);
-                                      return r.getClientRects()[0]; };
-        for (let k = 0; k < chars.length; k++) {
-            const [node, i] = chars[k];
-            if (!'([{'.includes(node.data[i])) continue;
+        const rect = ([node, i]) => {
+            if (i < 0) return [...node.querySelectorAll(':scope > svg')].map(s => s.getBoundingClientRect())
+                                  .find(r => r.width > 0);
+            const r = document.createRange(); r.setStart(node, i); r.setEnd(node, i + 1);
+            return r.getClientRects()[0];
+        };
+        const blank = ([node, i]) => i >= 0 && /\\s/.test(node.data[i]);
+        for (let k = 0; k < items.length; k++) {
+            const [node, i] = items[k];
+            if (i < 0 || !'([{'.includes(node.data[i])) continue;
             let j = k + 1;
-            while (j < chars.length && /\\s/.test(chars[j][0].data[chars[j][1]])) j++;
-            if (j >= chars.length) continue;
-            const a = rect(chars[k]), b = rect(chars[j]);
+            while (j < items.length && blank(items[j])) j++;
+            if (j >= items.length) continue;
+            const a = rect(items[k]), b = rect(items[j]);
             if (a && b && b.top > a.bottom - 2) found.push(node.data.slice(Math.max(0, i - 20), i + 20));
         }
     }
@@ -184,13 +195,10 @@ AXE_RUN = """async (tags) => {
 # The favicon the page names (every page must name the same one).
 ICON = """() => { const l = document.querySelector('link[rel~="icon"]'); return l && l.href; }"""
 
-# How the mathematics fits the column (tools/measure_math.py) with everything a reader can open opened: every
-# exercise variant shown, every <details> open. It changes the page, so it comes last.
-MATH_FIT = f"""async () => {{
-    ({OPEN_EVERYTHING_JS})();
-    await new Promise(laidOut => requestAnimationFrame(() => setTimeout(laidOut, 0)));
-    return ({MEASURE_JS})();
-}}"""
+# How the mathematics fits the column (tools/measure_math.py), measured after measure_math.open_everything:
+# every exercise variant shown, every <details> open, every explorable mounted (those far down the page too).
+# It changes the page, so it comes last.
+MATH_FIT = "math_fit"
 
 AXE = "axe"  # the probe that injects axe-core and runs AXE_RUN: after the read-only ones, it adds a script
 
@@ -208,13 +216,13 @@ SCREENS = {
     "desktop": {"options": {"viewport": DESKTOP, "color_scheme": "light"}, "init": LIGHT_STORAGE,
                 "probes": {"layout_shifts": LAYOUT_SHIFTS, "clipping": CLIPPING, "alt_texts": ARTICLE_ALT_TEXTS,
                            "math_count": MATH_COUNT, "theme": THEME, "typeset": TYPESET, "icon": ICON,
-                           "images": IMAGES_LOADED, AXE: AXE_RUN, "math_fit": MATH_FIT}},
+                           "images": IMAGES_LOADED, AXE: AXE_RUN, MATH_FIT: MEASURE_JS}},
     "desktop-dark": {"options": {"viewport": DESKTOP, "color_scheme": "dark"}, "init": DARK_STORAGE,
                      "probes": {"theme": THEME, "readability": READABILITY, AXE: AXE_RUN}},
     "phone": {"options": {"viewport": PHONE, "device_scale_factor": 2, "is_mobile": True, "has_touch": True},
               "init": "",
               "probes": {"layout_shifts": LAYOUT_SHIFTS, "wide_equations": WIDE_EQUATIONS, "clipping": CLIPPING,
-                         "brackets": BRACKET_AT_LINE_END, "figures": FIGURE_WIDTHS, "math_fit": MATH_FIT}},
+                         "brackets": BRACKET_AT_LINE_END, "figures": FIGURE_WIDTHS, MATH_FIT: MEASURE_JS}},
 }
 
 
@@ -246,6 +254,9 @@ def measure(open_context, chromium, site_url: str, page_name: str, screen: str, 
             if name == AXE:
                 page.add_script_tag(content=axe_source())
                 results[name] = page.evaluate(probe, AXE_TAGS)
+            elif name == MATH_FIT:
+                open_everything(page)
+                results[name] = page.evaluate(probe)
             else:
                 results[name] = page.evaluate(probe)
         results["problems"] = record.problems()

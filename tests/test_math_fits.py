@@ -7,7 +7,10 @@ Reference page, measured in Debian's Chromium by tools/measure_math.py.
   one that still scrolls is a Tab stop with its cue, one that fits is not;
 - no page scrolls sideways;
 - no formula is shrunk below 0.85 of the text's size to fit;
-- no punctuation mark right after an inline formula starts a line of its own.
+- a punctuation mark right after an inline formula stands right after the formula's last piece;
+- every explorable is measured mounted, and no formula in its captions, legends, labels, read-outs or aria-live
+  sentence is cut off, lies beyond the column (unless in a box that scrolls, with its cue) or is drawn below
+  0.85 of the running text's size.
 And the Reference part typesets its docstrings' math as math and their prose as prose: no formula holds a
 visible `$` or a run of words.
 """
@@ -27,6 +30,7 @@ pytestmark = [pytest.mark.book, pytest.mark.browser]
 
 HEIGHT = measure_math.HEIGHT
 MAX_SCROLLING_SHARE = 0.10
+EXPLORABLE_DIRECTIVE = re.compile(r"^```\{explorable\}\s+(\w+)", re.M)
 
 
 # The widths measured and the page survey's screen of each (tests/page_survey.py: a phone with touch, a desktop)
@@ -66,15 +70,16 @@ def test_no_inline_formula_is_cut_off(measured, width):
 
 
 @pytest.mark.parametrize("width", measure_math.WIDTHS)
-def test_no_punctuation_mark_starts_a_line_after_an_inline_formula(measured, width):
-    """A comma or full stop right after an inline formula stays on the line of the formula's last piece: on a
-    phone Chromium put it alone at the start of the next line after about one formula in twenty that MathJax
-    breaks (issue 21; _ext/lighten.py keeps the mark with the formula)."""
+def test_a_punctuation_mark_after_an_inline_formula_stands_right_after_it(measured, width):
+    """A comma or full stop right after an inline formula stands right after the formula's last piece, on its
+    line: on a phone Chromium put it alone at the start of the next line after about one formula in twenty that
+    MathJax breaks (_ext/lighten.py keeps the mark with the formula), and while the theme laid out an inline
+    formula as one inline-flex box, a broken formula's mark stood at the end of its first line (issue 21)."""
     followed = [(name, f) for name, f in formulas(measured[width], "inline") if "punctuation" in f]
     assert len(followed) > 500, f"only {len(followed)} inline formulas with a punctuation mark after them measured"
-    alone = [(name, f["where"], f["punctuation"], f["tex"][:60]) for name, f in followed if f["punctuationAlone"]]
-    assert alone == [], (f"{len(alone)} punctuation mark(s) after an inline formula start a line at {width} px "
-                         "(page, where, mark, formula):\n" + "\n".join(map(str, alone[:25])))
+    apart = [(name, f["where"], f["punctuation"], f["tex"][:60]) for name, f in followed if f["punctuationApart"]]
+    assert apart == [], (f"{len(apart)} punctuation mark(s) after an inline formula stand apart from it at {width} "
+                         "px (page, where, mark, formula):\n" + "\n".join(map(str, apart[:25])))
 
 
 def test_few_display_formulas_scroll_on_a_phone_and_none_on_a_desktop(measured):
@@ -138,3 +143,50 @@ def test_reference_pages_typeset_math_as_math_and_prose_as_prose(built_book):
             at = text.index("$")
             problems.append((page.name, "a visible $", text[max(0, at - 40):at + 40]))
     assert problems == [], "\n".join(map(str, problems[:20]))
+
+
+def explorables_in_sources(pages) -> dict[str, list[str]]:
+    """{page: [explorable names]} as the chapters' sources place them (```{explorable} NAME)."""
+    found = {}
+    for name in pages:
+        source = ROOT / (name.removesuffix(".html") + ".md")
+        if name.startswith("chapters/") and source.is_file():
+            found[name] = EXPLORABLE_DIRECTIVE.findall(source.read_text(encoding="utf-8"))
+    return {name: names for name, names in found.items() if names}
+
+
+@pytest.mark.parametrize("width", measure_math.WIDTHS)
+def test_every_explorable_is_measured_mounted(measured, width):
+    """The explorables load when they near the screen (explorables/loader.js): the measurement starts every one
+    of them, far down the page too, and waits for it, so that their formulas are measured as a reader sees them."""
+    expected = explorables_in_sources(measured[width])
+    assert sum(map(len, expected.values())) >= 10, expected
+    seen = {name: [e["name"] for e in result["explorables"]] for name, result in measured[width].items()
+            if result["explorables"]}
+    assert seen == expected
+    unmounted = [(name, e["id"], "failed" if e["failed"] else "not mounted")
+                 for name, result in measured[width].items() for e in result["explorables"] if not e["ready"]]
+    assert unmounted == [], f"explorables not mounted when measured at {width} px: {unmounted}"
+    without = [name for name in expected if not measured[width][name]["captions"]]
+    assert without == [], f"pages whose explorable showed no formula to measure at {width} px: {without}"
+
+
+@pytest.mark.parametrize("width", measure_math.WIDTHS)
+def test_every_formula_of_an_explorable_fits(measured, width):
+    """Issue 21, point 3: the formulas an explorable writes into its captions, legends, labels, read-outs and
+    aria-live sentence (Unicode text, "R = I + sin θ [n]× + (1 − cos θ)[n]×²") are wholly visible, none runs
+    past the explorable's column unless it lies in a box that scrolls with its cue, and none is drawn below
+    0.85 of the running text's size."""
+    captions = formulas(measured[width], "captions")
+    assert len(captions) > 100, f"only {len(captions)} formulas measured in the explorables"
+    assert any("=" in f["tex"] for _, f in captions) and any(re.search("[α-ω]", f["tex"]) for _, f in captions)
+    clipped = sorted(((f["hidden"], name, f["where"], f["tex"]) for name, f in captions if f["clipped"]),
+                     reverse=True)
+    uncued = [(name, f["where"], f["tex"]) for name, f in captions if f["scrolls"] and not f["cue"]]
+    shrunk = sorted((f["size"], name, f["where"], f["tex"][:60]) for name, f in captions
+                    if f["size"] < measure_math.SHRINK_LIMIT)
+    assert (clipped, uncued, shrunk) == ([], [], []), (
+        f"at {width} px, explorables' formulas cut off (px hidden, page, where, formula):\n"
+        + "\n".join(map(str, clipped[:15])) + "\nin a box that scrolls without a cue:\n"
+        + "\n".join(map(str, uncued[:15])) + f"\ndrawn below {measure_math.SHRINK_LIMIT} of the text's size:\n"
+        + "\n".join(map(str, shrunk[:15])))
