@@ -31,6 +31,7 @@
     if (/^-0\.?0*$/.test(text)) { text = text.slice(1); }
     return text.replace("-", "\u2212");
   }
+  const textOf = (part) => (part instanceof Node ? part.textContent : String(part));  // of a caption or header part
   const decimals = (x) => { const text = String(x); return text.includes(".") ? text.split(".")[1].length : 0; };
 
   // A typed number: decimal digits with an optional sign (- or the real minus) and exponent, nothing else.
@@ -142,20 +143,33 @@
     // The arrows' labels, placed once everything is drawn: each at the spot near its arrow's tip (ahead of it
     // first, then turning round it) where it overlaps no label placed before it or already in the figure,
     // crosses as few arrows as possible and stays inside the figure. Sizes are measured (getBBox), so a
-    // larger font on a small screen is placed as well.
+    // larger font on a small screen is placed as well; each text's size is measured once per width of the
+    // window (the stylesheet's font sizes follow the width), as measuring lays out the whole page first.
+    textBox(node) {
+      if (this.sizesAt !== window.innerWidth) { this.sizes = new Map(); this.sizesAt = window.innerWidth; }
+      const x = Number(node.getAttribute("x")), y = Number(node.getAttribute("y"));
+      const key = `${node.getAttribute("class")}\u0000${node.getAttribute("text-anchor")}\u0000${node.textContent}`;
+      if (!this.sizes.has(key)) {
+        const b = node.getBBox();
+        if (!b.width) { return null; }  // not rendered (a hidden figure): measured when it shows
+        this.sizes.set(key, [b.x - x, b.y - y, b.width, b.height]);
+      }
+      const [dx, dy, w, h] = this.sizes.get(key);
+      return [x + dx, y + dy, x + dx + w, y + dy + h];
+    }
     placeLabels() {
       if (!this.pending || !this.pending.length) { return; }
       const boxes = [];
-      for (const t of this.layer.querySelectorAll("text")) { const b = t.getBBox(); if (b.width) { boxes.push([b.x, b.y, b.x + b.width, b.y + b.height]); } }
+      for (const t of this.layer.querySelectorAll("text")) { const b = this.textBox(t); if (b) { boxes.push(b); } }
       const nodes = this.pending.map((p) => {
         const t = svgEl("text", { x: 0, y: 0, class: p.cls, "text-anchor": "middle" });
         t.textContent = p.content;
         return this.add(t);
       });
       const sizes = nodes.map((t, i) => {
-        const b = t.getBBox();
-        const em = parseFloat(getComputedStyle(t).fontSize) || 13;
-        return b.width ? [b.width, b.height, -b.y] : [0.62 * em * this.pending[i].content.length, 1.2 * em, 0.9 * em];
+        const b = this.textBox(t);  // at (0, 0)
+        const em = b ? 0 : parseFloat(getComputedStyle(t).fontSize) || 13;
+        return b ? [b[2] - b[0], b[3] - b[1], -b[1]] : [0.62 * em * this.pending[i].content.length, 1.2 * em, 0.9 * em];
       });
       const margin = 2, S = this.size;
       this.pending.forEach((p, i) => {
@@ -419,27 +433,35 @@
       }
       this.controlArea.prepend(row);
     }
-    // A table of numbers; each cell carries data-out="key" data-i / data-j for the tests.
+    // A table of numbers; each cell carries data-out="key" data-i / data-j for the tests. A redraw with the
+    // same headers and shape only rewrites the cells (and the caption) whose text changed.
     table(key, caption, rows, { digits = 3, header = null, rowHeader = null, unit = "" } = {}) {
       let box = this.readouts.querySelector(`[data-table="${key}"]`);
       if (!box) {
         box = el("div", { class: "rx-table-wrap", "data-table": key });
         this.readouts.append(box);
       }
+      const texts = rows.map((row) => row.map((v) => (typeof v === "number" ? fmt(v, digits) + unit : String(v))));
+      const shape = JSON.stringify([header && header.map(textOf), rowHeader, texts.map((row) => row.length)]);
+      const captionText = [].concat(caption).map(textOf).join("");
+      if (box.rxTable && box.rxTable.shape === shape) {
+        const { table, cells } = box.rxTable;
+        if (table.caption.textContent !== captionText) { table.caption.replaceChildren(...[].concat(caption)); }
+        texts.flat().forEach((text, n) => { if (cells[n].textContent !== text) { cells[n].textContent = text; } });
+        return table;
+      }
       const table = el("table", { class: "rx-table" }, el("caption", {}, ...[].concat(caption)));
       if (header) { table.append(el("thead", {}, el("tr", {}, ...(rowHeader ? [el("th", { text: "" })] : []), ...header.map((h) => el("th", { scope: "col" }, h))))); }
-      const body = el("tbody");
-      rows.forEach((row, i) => {
+      const body = el("tbody"), cells = [];
+      texts.forEach((row, i) => {
         const tr = el("tr");
         if (rowHeader) { tr.append(el("th", { scope: "row", text: rowHeader[i] })); }
-        row.forEach((v, j) => {
-          const text = typeof v === "number" ? fmt(v, digits) + unit : String(v);
-          tr.append(el("td", { "data-out": key, "data-i": i, "data-j": j, text }));
-        });
+        row.forEach((text, j) => { const td = el("td", { "data-out": key, "data-i": i, "data-j": j, text }); cells.push(td); tr.append(td); });
         body.append(tr);
       });
       table.append(body);
       box.replaceChildren(table);
+      box.rxTable = { shape, table, cells };
       return table;
     }
     value(key, label, text) {
@@ -448,7 +470,9 @@
         row = el("p", { class: "rx-value", "data-value-row": key }, el("span", { class: "rx-value-label", text: `${label}: ` }), el("output", { "data-out": key }));
         this.readouts.append(row);
       }
-      row.querySelector("output").textContent = text;
+      const name = row.querySelector(".rx-value-label"), output = row.querySelector("output");
+      if (name.textContent !== `${label}: `) { name.textContent = `${label}: `; }  // (gyro's names its scheme's angle)
+      if (output.textContent !== text) { output.textContent = text; }
     }
     // The aria-live sentence: set on every redraw, spoken after the reader pauses (no chatter while dragging).
     say(sentence) { this.sentence = sentence; this.live.dataset.sentence = sentence; }

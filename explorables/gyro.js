@@ -29,39 +29,47 @@
   }
   const stepCount = (dt) => Math.floor(DURATION / dt + 1e-9);
   const stepAt = (t, dt) => Math.min(stepCount(dt), Math.floor(t / dt + 1e-9));
-  // The run for one choice of integrator, frame and step, kept at COLUMNS + 1 sample steps only (the state the
-  // integrator carries, so that any step k is reached from the sample before it in at most n / COLUMNS steps).
-  function rates(k0, k1, dt, which) {
-    const omega = [];
-    for (let k = k0; k < k1; k++) {
-      const mid = (k + 0.5) * dt, wB = bodyRate(mid);
-      omega.push(which === "world" ? R.matVec(truth(mid), wB) : wB);
+  // The gyro's readings over the whole 60 s for one step and one kind of rate (body, or world ω = R ω_B), kept
+  // for the last few steps: the body rates serve the body frame and the mistake alike, and every integrator.
+  const readings = new Map();
+  function rates(dt, which) {
+    const key = `${dt} ${which}`;
+    if (!readings.has(key)) {
+      const omega = [];
+      for (let k = 0, n = stepCount(dt); k < n; k++) {
+        const mid = (k + 0.5) * dt, wB = bodyRate(mid);
+        omega.push(which === "world" ? R.matVec(truth(mid), wB) : wB);
+      }
+      readings.set(key, omega);
+      if (readings.size > 4) { readings.delete(readings.keys().next().value); }
     }
-    return omega;
+    return readings.get(key);
   }
-  function advance(state, k0, k1, r) {  // the integrator's state at step k1 from the one at step k0
-    if (k1 === k0) { return state; }
-    const [, kind, method, renormalize] = SCHEMES[r.scheme], [, frame, which] = FRAMES[r.frameName];
-    const out = R.integrateAngularVelocity(state, rates(k0, k1, r.dt, which), r.dt, frame, method, renormalize);
-    return out[out.length - 1];
-  }
-  const asMatrix = (state, r) => (SCHEMES[r.scheme][1] === "quat" ? R.quatToMatrix(state) : state);
+  // The run for one choice of integrator, frame and step: every step's state from one call of the integrator,
+  // packed (9 or 4 numbers a step), and COLUMNS + 1 samples of it measured for the trails and the plot.
+  const asMatrix = (state, kind) => (kind === "quat" ? R.quatToMatrix(state) : state);
   function run(scheme, frameName, dt) {
-    const r = { scheme, frameName, dt, n: stepCount(dt), samples: [] }, R0 = truth(0);
-    let state = SCHEMES[scheme][1] === "quat" ? R.matrixToQuat(R0) : R0, last = 0;
+    const [, kind, method, renormalize] = SCHEMES[scheme], [, frame, which] = FRAMES[frameName], R0 = truth(0);
+    const states = R.integrateAngularVelocity(kind === "quat" ? R.matrixToQuat(R0) : R0, rates(dt, which), dt, frame, method, renormalize);
+    const width = kind === "quat" ? 4 : 9, packed = new Float64Array(width * states.length);
+    states.forEach((state, k) => {
+      const o = width * k;
+      if (kind === "quat") { for (let i = 0; i < 4; i++) { packed[o + i] = state[i]; } } else {
+        for (let i = 0; i < 3; i++) { for (let j = 0; j < 3; j++) { packed[o + 3 * i + j] = state[i][j]; } }
+      }
+    });
+    const r = { scheme, frameName, dt, kind, n: states.length - 1, packed, samples: [] };
     for (let j = 0; j <= COLUMNS; j++) {
-      const k = Math.round(j * r.n / COLUMNS);
-      state = advance(state, last, k, r);
-      last = k;
-      const M = asMatrix(state, r);
-      r.samples.push({ k, t: k * dt, state, M, ...measure(M, k * dt, scheme) });
+      const k = Math.round(j * r.n / COLUMNS), M = asMatrix(states[k], kind);
+      r.samples.push({ k, t: k * dt, M, ...measure(M, k * dt, scheme) });
     }
+    r.highest = Math.max(1, ...r.samples.map((p) => Math.max(p.defect, p.error)));
     return r;
   }
   function estimateAt(r, k) {
-    let from = r.samples[0];
-    for (const p of r.samples) { if (p.k <= k) { from = p; } }
-    return asMatrix(advance(from.state, from.k, k, r), r);
+    const a = r.packed, o = (r.kind === "quat" ? 4 : 9) * k;
+    return r.kind === "quat" ? R.quatToMatrix([a[o], a[o + 1], a[o + 2], a[o + 3]])
+      : [[a[o], a[o + 1], a[o + 2]], [a[o + 3], a[o + 4], a[o + 5]], [a[o + 6], a[o + 7], a[o + 8]]];
   }
   // The angle to the truth: of the estimate itself when it is a rotation, else of its nearest rotation.
   function measure(M, t, scheme) {
@@ -110,7 +118,7 @@
       const drawn = [0, 1, 2].map((j) => capped(R.column(M, j)));
       const stretch = Math.max(...[0, 1, 2].map((j) => R.norm(R.column(M, j))));
       ["x", "y", "z"].forEach((axis, j) => v.arrow([0, 0, 0], drawn[j], `rx-axis-${axis}`, `${axis}_est`));
-      drawPlot(ex.plot, r.samples, tk, k);
+      drawPlot(ex, r, tk, k);
       ex.table("estimate", `The estimate R_k at t = ${E.fmt(tk, 2)} s (step ${k} of ${r.n})`, M, { digits: 4 });
       ex.table("truth", "The true orientation R_true(t_k)", now.truth, { digits: 4 });
       ex.value("time", "Step k and its time t_k = k Δt (s)", `${k}, ${E.fmt(tk, 3)}`);
@@ -123,28 +131,39 @@
     },
   });
   const capped = (u) => { const n = R.norm(u); return n > LONGEST ? R.scale(u, LONGEST / n) : u; };
-  function drawPlot(svg, samples, tk, k) {
-    svg.replaceChildren();
-    const left = 52, right = 292, top = 40, bottom = 176;
-    const highest = Math.max(1, ...samples.map((p) => Math.max(p.defect, p.error)));
-    const hi = Math.ceil(Math.log10(highest) / 4) * 4, lo = -16;  // decades, in steps of four
-    const X = (t) => left + (right - left) * t / DURATION;
-    const Y = (x) => bottom - (bottom - top) * (Math.log10(Math.max(x, FLOOR)) - lo) / (hi - lo);
-    const text = (x, y, content, anchor, cls = "rx-label") => { const el = E.svgEl("text", { x, y, class: cls, "text-anchor": anchor }); el.textContent = content; svg.append(el); };
-    svg.append(E.svgEl("line", { x1: left, y1: bottom, x2: right, y2: bottom, class: "rx-grid" }));
-    svg.append(E.svgEl("line", { x1: left, y1: top, x2: left, y2: bottom, class: "rx-grid" }));
+  // The plot's frame (axes, decades, labels) is drawn again only when its scale changes; a redraw sets the two
+  // curves (each one path, up to t) and the line at t.
+  const PLOT = { left: 52, right: 292, top: 40, bottom: 176, lo: -16 };
+  const plotX = (t) => PLOT.left + (PLOT.right - PLOT.left) * t / DURATION;
+  function plotFrame(svg, hi) {
+    const { left, right, top, bottom, lo } = PLOT, Y = (x) => plotY(x, hi);
+    const text = (x, y, content, anchor, cls = "rx-label") => { const el = E.svgEl("text", { x, y, class: cls, "text-anchor": anchor }); el.textContent = content; return el; };
+    const parts = [E.svgEl("line", { x1: left, y1: bottom, x2: right, y2: bottom, class: "rx-grid" }),
+      E.svgEl("line", { x1: left, y1: top, x2: left, y2: bottom, class: "rx-grid" })];
     for (let d = lo; d <= hi; d += (hi - lo) / 2) {
-      svg.append(E.svgEl("line", { x1: left, y1: Y(10 ** d), x2: right, y2: Y(10 ** d), class: "rx-grid rx-faint" }));
-      text(left - 4, Y(10 ** d) + 4, d === 0 ? "1" : `1e${d}`.replace("-", "\u2212"), "end");
+      parts.push(E.svgEl("line", { x1: left, y1: Y(10 ** d), x2: right, y2: Y(10 ** d), class: "rx-grid rx-faint" }),
+        text(left - 4, Y(10 ** d) + 4, d === 0 ? "1" : `1e${d}`.replace("-", "\u2212"), "end"));
     }
-    text(left, bottom + 18, "0", "middle"); text(right - 8, bottom + 18, "60 s", "middle"); text((left + right) / 2, bottom + 18, "t", "middle");
-    text(left + 2, 14, "max |RᵀR − I|", "start", "rx-label rx-c-x"); text(left + 2, 32, "angle error (°), dashed", "start", "rx-label rx-c-z");
-    const upto = samples.filter((p) => p.k <= k);
-    for (const [key, cls] of [["defect", "rx-c-x"], ["error", "rx-c-z rx-dashed"]]) {
-      if (upto.length < 2) { continue; }
-      const d = upto.map((p, i) => `${i ? "L" : "M"}${X(p.t).toFixed(1)} ${Y(p[key]).toFixed(1)}`).join("");
-      svg.append(E.svgEl("path", { d, class: cls, fill: "none", "stroke-width": 2.5 }));
+    parts.push(text(left, bottom + 18, "0", "middle"), text(right - 8, bottom + 18, "60 s", "middle"), text((left + right) / 2, bottom + 18, "t", "middle"),
+      text(left + 2, 14, "max |RᵀR − I|", "start", "rx-label rx-c-x"), text(left + 2, 32, "angle error (°), dashed", "start", "rx-label rx-c-z"));
+    const curves = { defect: E.svgEl("path", { class: "rx-c-x", fill: "none", "stroke-width": 2.5 }),
+      error: E.svgEl("path", { class: "rx-c-z rx-dashed", fill: "none", "stroke-width": 2.5 }) };
+    const now = E.svgEl("line", { y1: top, y2: bottom, class: "rx-line rx-thin rx-dashed" });
+    svg.replaceChildren(...parts, curves.defect, curves.error, now);
+    return { hi, curves, now };
+  }
+  const plotY = (x, hi) => PLOT.bottom - (PLOT.bottom - PLOT.top) * (Math.log10(Math.max(x, FLOOR)) - PLOT.lo) / (hi - PLOT.lo);
+  const setAttribute = (node, name, value) => { if (node.getAttribute(name) !== value) { node.setAttribute(name, value); } };
+  function drawPlot(ex, r, tk, k) {
+    const hi = Math.ceil(Math.log10(r.highest) / 4) * 4;  // decades, in steps of four
+    if (!ex.plotted || ex.plotted.hi !== hi) { ex.plotted = plotFrame(ex.plot, hi); }
+    if (!r.curves) {  // each sample's step of the two paths
+      r.curves = {};
+      for (const key of ["defect", "error"]) { r.curves[key] = r.samples.map((p, i) => `${i ? "L" : "M"}${plotX(p.t).toFixed(1)} ${plotY(p[key], hi).toFixed(1)}`); }
     }
-    svg.append(E.svgEl("line", { x1: X(tk), y1: top, x2: X(tk), y2: bottom, class: "rx-line rx-thin rx-dashed" }));
+    const upto = r.samples.filter((p) => p.k <= k).length;
+    for (const key of ["defect", "error"]) { setAttribute(ex.plotted.curves[key], "d", upto < 2 ? "" : r.curves[key].slice(0, upto).join("")); }
+    setAttribute(ex.plotted.now, "x1", String(plotX(tk)));
+    setAttribute(ex.plotted.now, "x2", String(plotX(tk)));
   }
 })();

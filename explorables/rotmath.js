@@ -385,19 +385,21 @@
 
   // ---- rotations from data (rotlib/fitting.py): the top eigenvector of a symmetric 4x4 matrix
   // Cyclic Jacobi rotations (Numerical Recipes' jacobi): A = V D V^T to full accuracy; the eigenvector of the
-  // largest eigenvalue, with matrix_to_quat's sign rule.
+  // largest eigenvalue, with matrix_to_quat's sign rule. A and V are flat Float64Arrays (row-major): nested
+  // arrays made Chromium's V8 run this 10 to 30 times slower (the gyro measures 121 samples a redraw).
   function topEigenvector4(K) {
-    const a = K.map((row) => row.slice()), v = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
+    const a = new Float64Array(16), v = new Float64Array(16);
+    for (let i = 0; i < 4; i++) { v[5 * i] = 1; for (let j = 0; j < 4; j++) { a[4 * i + j] = K[i][j]; } }
     for (let sweep = 0; sweep < 60; sweep++) {
       let off = 0;
-      for (let p = 0; p < 3; p++) { for (let q = p + 1; q < 4; q++) { off += Math.abs(a[p][q]); } }
+      for (let p = 0; p < 3; p++) { for (let q = p + 1; q < 4; q++) { off += Math.abs(a[4 * p + q]); } }
       if (off === 0) { break; }
       for (let p = 0; p < 3; p++) {
         for (let q = p + 1; q < 4; q++) {
-          const apq = a[p][q], g = 100 * Math.abs(apq);
-          if (sweep > 3 && Math.abs(a[p][p]) + g === Math.abs(a[p][p]) && Math.abs(a[q][q]) + g === Math.abs(a[q][q])) { a[p][q] = a[q][p] = 0; continue; }
+          const apq = a[4 * p + q], g = 100 * Math.abs(apq), app = a[5 * p], aqq = a[5 * q];
+          if (sweep > 3 && Math.abs(app) + g === Math.abs(app) && Math.abs(aqq) + g === Math.abs(aqq)) { a[4 * p + q] = a[4 * q + p] = 0; continue; }
           if (apq === 0) { continue; }
-          const h = a[q][q] - a[p][p];
+          const h = aqq - app;
           let t;
           if (Math.abs(h) + g === Math.abs(h)) { t = apq / h; } else {
             const theta = 0.5 * h / apq;
@@ -406,24 +408,24 @@
           }
           const c = 1 / Math.sqrt(1 + t * t), s = t * c;
           for (let r = 0; r < 4; r++) {  // A <- J^T A J with J the rotation in the (p, q) plane
-            const arp = a[r][p], arq = a[r][q];
-            a[r][p] = c * arp - s * arq; a[r][q] = s * arp + c * arq;
+            const arp = a[4 * r + p], arq = a[4 * r + q];
+            a[4 * r + p] = c * arp - s * arq; a[4 * r + q] = s * arp + c * arq;
           }
           for (let r = 0; r < 4; r++) {
-            const apr = a[p][r], aqr = a[q][r];
-            a[p][r] = c * apr - s * aqr; a[q][r] = s * apr + c * aqr;
+            const apr = a[4 * p + r], aqr = a[4 * q + r];
+            a[4 * p + r] = c * apr - s * aqr; a[4 * q + r] = s * apr + c * aqr;
           }
-          a[p][q] = a[q][p] = 0;
+          a[4 * p + q] = a[4 * q + p] = 0;
           for (let r = 0; r < 4; r++) {
-            const vrp = v[r][p], vrq = v[r][q];
-            v[r][p] = c * vrp - s * vrq; v[r][q] = s * vrp + c * vrq;
+            const vrp = v[4 * r + p], vrq = v[4 * r + q];
+            v[4 * r + p] = c * vrp - s * vrq; v[4 * r + q] = s * vrp + c * vrq;
           }
         }
       }
     }
     let best = 0;
-    for (let i = 1; i < 4; i++) { if (a[i][i] > a[best][best]) { best = i; } }
-    const e = [v[0][best], v[1][best], v[2][best], v[3][best]], n = norm(e);
+    for (let i = 1; i < 4; i++) { if (a[5 * i] > a[5 * best]) { best = i; } }
+    const e = [v[best], v[4 + best], v[8 + best], v[12 + best]], n = norm(e);
     const sgn = canonicalSign(...e) / n;
     return e.map((x) => x * sgn + 0);
   }
