@@ -529,8 +529,8 @@
     }
     return bottom;
   }
+  // Measured after the first drawing (whose labels are measured too): the page is laid out once for both.
   function phoneLayout(ex) {
-    if (ex.figures.children.length > 1) { ex.box.classList.add("rx-many"); }
     const measure = () => {
       ex.box.style.setProperty("--rx-top", `${Math.round(stickyHeaderBottom())}px`);
       ex.box.style.setProperty("--rx-figures-height", `${Math.round(ex.figures.getBoundingClientRect().height)}px`);
@@ -547,8 +547,9 @@
     if (!spec) { throw new Error(`explorables: ${config.name} is not registered`); }
     const ex = new Explorable(box, config, spec);
     spec.build.call(ex, ex);
-    phoneLayout(ex);
+    if (ex.figures.children.length > 1) { box.classList.add("rx-many"); }  // (the labels' size depends on it)
     ex.update("init");
+    phoneLayout(ex);
     box.explorable = ex;
     box.dataset.ready = "true";
     performance.mark(`explorable-ready:${box.id}`);

@@ -49,6 +49,17 @@
   // reader nor one paging down (Page Down and the space bar move by almost a screen) finds it loading
   if (!observer) { boxes.forEach(startOnce); return; }
   boxes.forEach((box) => observer.observe(box));
+  // A jump by script (scrollIntoView, find in page) gives no hint before it. Its scroll event comes at the start
+  // of the frame that shows the new place, before that frame is painted; the observer reports after the paint.
+  function nearViewport() {
+    for (const box of boxes) {
+      if (started.has(box)) { continue; }
+      const { top, bottom } = box.getBoundingClientRect();
+      if (bottom > -1.5 * window.innerHeight && top < 2.5 * window.innerHeight) { startOnce(box); }  // the observer's margin
+    }
+    if (started.size === boxes.length) { window.removeEventListener("scroll", nearViewport); }
+  }
+  window.addEventListener("scroll", nearViewport, { passive: true });
 
   // A jump (a link to a place in this page, the address's #fragment, the back button) lands far from where
   // the page was: the explorables near its target start as soon as the jump is asked for, one frame before
