@@ -133,7 +133,7 @@
   const capped = (u) => { const n = R.norm(u); return n > LONGEST ? R.scale(u, LONGEST / n) : u; };
   // The plot's frame (axes, decades, labels) is drawn again only when its scale changes; a redraw sets the two
   // curves (each one path, up to t) and the line at t.
-  const PLOT = { left: 52, right: 292, top: 40, bottom: 176, lo: -16 };
+  const PLOT = { left: 60, right: 292, top: 40, bottom: 176, lo: -16 };  // (left: room for "1e−16" at a phone's larger labels)
   const plotX = (t) => PLOT.left + (PLOT.right - PLOT.left) * t / DURATION;
   function plotFrame(svg, hi) {
     const { left, right, top, bottom, lo } = PLOT, Y = (x) => plotY(x, hi);

@@ -75,7 +75,7 @@
   });
   function drawSpeeds(svg, frames, t) {
     svg.replaceChildren();
-    const W = 300, H = 170, left = 36, bottom = 150, top = 12, right = 290;
+    const W = 300, H = 170, left = 44, bottom = 150, top = 12, right = 290;  // (left: room for "374°" at a phone's larger labels)
     const speeds = {};
     let max = 1;
     for (const [m] of METHODS) {

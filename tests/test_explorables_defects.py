@@ -8,7 +8,8 @@
 - gimbal: the dots of the rates over the Jacobian's column headers are centred over their letters; the
   change of the angles after the 2 degree turn is wrapped into (-180, 180] (at beta = -90 the gamma change
   is -90, not +270).
-- every explorable: no two text labels of a figure overlap, at its default state and at each preset.
+- every explorable: no two text labels of a figure overlap, at its default state and at each preset; none sticks
+  out of its figure, at 375 px and at 1280 px.
 - number boxes: bad input keeps the last good value and the box says why; a value out of range is clamped
   and the box names the range; the message reaches the aria-live sentence; the figure, the slider and the
   box agree after every keystroke, before Enter.
@@ -60,6 +61,29 @@ def test_no_two_labels_overlap_at_the_default_state_and_the_presets(browser_cont
     found = {what: overlaps(boxes) for what, boxes in states}
     assert all(len(boxes) >= 3 for _, boxes in states), f"{name}: labels not found: {states}"
     assert not any(found.values()), f"{name}: overlapping labels: { {k: v for k, v in found.items() if v} }"
+    assert record.problems() == []
+
+
+
+LABELS_OUTSIDE_JS = """b => [...b.querySelectorAll('svg text')].map(t => {
+    const r = t.getBoundingClientRect(), s = t.ownerSVGElement.getBoundingClientRect();
+    return {text: t.textContent, by: Math.max(s.left - r.left, r.right - s.right, s.top - r.top, r.bottom - s.bottom)};
+}).filter(t => t.by > 0.5)"""
+
+
+@pytest.mark.parametrize("width", [375, 1280])
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_every_label_stays_inside_its_figure(browser_context, site_url, name, width):
+    """No text of a figure is cut off at its edge (at 375 px the plots' axis labels, larger there, once stuck
+    out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset."""
+    context, record = browser_context(viewport={"width": width, "height": 812 if width < 600 else 900}, reduced_motion="reduce")
+    page, box = open_explorable(context, site_url, name)
+    found = {"the default state": box.evaluate(LABELS_OUTSIDE_JS)}
+    for preset in box.locator(".rx-preset").all():
+        preset.click()
+        found[f"preset {preset.text_content()!r}"] = box.evaluate(LABELS_OUTSIDE_JS)
+    assert not any(found.values()), f"{name} at {width} px: labels cut off at the figure's edge (px outside): " \
+        f"{ {k: v for k, v in found.items() if v} }"
     assert record.problems() == []
 
 
