@@ -38,7 +38,12 @@ def shoot(browser, base: str, name: str, screen: str, out: Path) -> Path:
     box.scroll_into_view_if_needed()
     wait_until(page, "s => document.querySelector(s).dataset.ready", f"the {name} explorable to be ready",
                arg=f'.rotlib-explorable[data-explorable="{name}"]')
-    page.evaluate("() => window.scrollTo(0, window.scrollY)")  # (no smooth scroll left running)
+    # A window as tall as the explorable: a taller element is captured beyond the viewport, with the page's
+    # sticky header and skip link painted over it.
+    height = page.evaluate("s => Math.ceil(document.querySelector(s).getBoundingClientRect().height)",
+                           f'.rotlib-explorable[data-explorable="{name}"]')
+    page.set_viewport_size({"width": options["viewport"]["width"], "height": max(options["viewport"]["height"], height + 120)})
+    box.scroll_into_view_if_needed()
     after_layout(page)
     path = out / f"{name}-{screen}.png"
     box.screenshot(path=str(path), animations="disabled")
