@@ -39,7 +39,7 @@
       const g = ex.group("Angles of the three turns, in the order written");
       ["first", "second", "third"].forEach((w, i) => ex.slider(`a${i}`, `${w} angle`, { value: ex.state.angles[i], parent: g }));
       ex.slider("step", "turns applied", { min: 0, max: 3, step: 1, value: 3, unit: "" });
-      ex.select("compare", "Compare with", [["reversed", "the same turns in the reverse order"], ["twin", "the twin: intrinsic ABC = extrinsic cba, angles reversed"]], ex.state.compare);
+      ex.select("compare", "Compare with", [["reversed", "the same turns in the reverse order"], ["twin", "its twin (extrinsic cba)"]], ex.state.compare);
     },
     update(ex) {
       const seq = ex.controls.seq.get(), angles = [0, 1, 2].map((i) => ex.controls[`a${i}`].get()), rad = angles.map(R.radians);

@@ -15,9 +15,9 @@
     exp: ["Exponential step: R exp(Δt[ω]×)", "matrix", "exp", false],
   };
   const FRAMES = {  // name: [label, frame passed to the integrator, rates fed to it, in a sentence]
-    body: ["body: the gyro's ω_B, the step on the right", "body", "body", "in the body frame"],
-    world: ["world: ω = R ω_B, the step on the left", "world", "world", "in the world frame"],
-    slip: ["mistake: the body rates used as world rates", "world", "body", "with the body rates used as world rates"],
+    body: ["body: ω_B, the step on the right", "body", "body", "in the body frame"],
+    world: ["world: ω = R ω_B, step on the left", "world", "world", "in the world frame"],
+    slip: ["wrong: body rates as world rates", "world", "body", "with the body rates used as world rates"],
   };
   const angles = (t) => [0.4 * t + 0.6 * Math.sin(0.7 * t), 0.5 * Math.sin(0.9 * t + 0.4), 0.8 * Math.sin(1.3 * t)];
   const truth = (t) => R.eulerToMatrix(angles(t), "ZYX");

@@ -47,6 +47,24 @@ SEEN_JS = """([b, i, from]) => {
 }"""
 
 
+# A select shows its chosen option's text in its box, sized to its widest option unless the column stops it:
+# each option is measured in a copy of the select holding that option alone, at its natural width (the
+# browser's own sizing: text, padding and the menu arrow); an option wider than the real box is cut off.
+SELECTS_CUT_OFF_JS = """b => [...b.querySelectorAll('.rx-controls select')].flatMap(s => {
+    const have = s.getBoundingClientRect().width;
+    return [...s.options].flatMap(o => {
+        const alone = s.cloneNode(false);
+        alone.removeAttribute('id');
+        alone.append(o.cloneNode(true));
+        alone.style.cssText = 'position: absolute; visibility: hidden; width: auto; min-width: 0; max-width: none';
+        s.parentElement.append(alone);
+        const need = alone.getBoundingClientRect().width;
+        alone.remove();
+        return need > have + 1 ? [`${s.dataset.key}: "${o.text}" needs ${Math.round(need)} px, the box is ${Math.round(have)} px`] : [];
+    });
+})"""
+
+
 def on_screen(rect, height, width, slack=1.0) -> bool:
     top, bottom, left, right = rect
     return top >= -slack and bottom <= height + slack and left >= -slack and right <= width + slack
@@ -82,6 +100,8 @@ def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(brows
     small = [(c["what"], round(c["width"], 1), round(c["height"], 1)) for c in controls
              if c["width"] < TARGET or c["height"] < TARGET]
     assert small == [], f"{name}: targets under {TARGET} x {TARGET} CSS px: {small}"
+    cut_off = box.evaluate(SELECTS_CUT_OFF_JS)
+    assert cut_off == [], f"{name}: options cut off in their select at 375 px: {cut_off}"
     problems = []
     for c in controls:
         for side in ("below", "above"):
