@@ -86,7 +86,7 @@ CHAPTERS = ROOT / "chapters"
 #: --sample: two chapters and a few of the functions they call (the test suite runs this, < 60 s)
 SAMPLE = {"conventions": ["rot_z", "quat_mul", "axis_angle_to_quat"]}
 
-MUTATIONS = ("sign", "factor", "swap", "arg-sign", "inverse", "convention", "offset")
+MUTATIONS = ("sign", "factor", "swap", "arg-sign", "inverse", "convention", "offset", "constant")
 FACTOR = 1.25
 OFFSET = 0.1   # "offset": a zero output (a pure quaternion's scalar part, a distance of 0) is a fixed point of the
                # other kinds, so a check that it is zero could be failed by none of them
@@ -145,12 +145,15 @@ class Statement:
 
 
 def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[str, Check],
-                                                            dict[str, types.CodeType], dict[str, list[str]]]:
-    """The chapter's top-level statements, instrumented; its checks; each assert's test as code; its names."""
+                                                            dict[str, types.CodeType], dict[str, list[str]],
+                                                            dict[str, ast.expr]]:
+    """The chapter's top-level statements, instrumented; its checks; each assert's test as code; its names;
+    its test as an expression (the claim mutations of tools/sympy_rule.py rewrite it)."""
     statements: list[Statement] = []
     checks: dict[str, Check] = {}
     tests: dict[str, types.CodeType] = {}
     names: dict[str, list[str]] = {}
+    expressions: dict[str, ast.expr] = {}
     for index, source in enumerate(cells):
         prefix = f"{stem}:{index}"
         filename = f"<{prefix}>"
@@ -167,6 +170,7 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
             checks[check_id] = Check(check_id, "assert", line)
             tests[check_id] = compile(ast.Expression(test), filename, "eval")
             names[check_id] = sorted({n.id for n in ast.walk(test) if isinstance(n, ast.Name)})
+            expressions[check_id] = copy.deepcopy(test)
         for node in tree.body:
             first, last = node.lineno, getattr(node, "end_lineno", node.lineno)
             inside = [cid for cid in checks if cid.startswith(prefix + ":")
@@ -175,7 +179,7 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
             reads = frozenset(n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load))
             defines = node.name if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) else ""
             statements.append(Statement(code, inside, reads, defines))
-    return statements, checks, tests, names
+    return statements, checks, tests, names, expressions
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -183,9 +187,11 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
 
 
 class Recorder:
-    def __init__(self, tests: dict[str, types.CodeType], names: dict[str, list[str]], symbolic: bool):
+    def __init__(self, tests: dict[str, types.CodeType], names: dict[str, list[str]], symbolic: bool,
+                 expressions: dict[str, ast.expr] | None = None):
         self.tests = tests
         self.names = names
+        self.expressions = expressions or {}
         self.symbolic = symbolic
         self.outcome: dict[str, str] = {}          # check id -> "pass" | "fail" | "raise"
         self.symbolic_kills: dict[str, list[str]] = {}
@@ -198,7 +204,9 @@ class Recorder:
         self.sources: dict[str, str] = {}          # check id -> its line (the SymPy rule reads it)
         self.derived: set[str] = set()             # names whose value a rotlib function entered (baseline)
         self.numeric_judged: set[str] = set()      # rotlib-free numeric checks, judged by perturbing inputs
+        self.formula_judged: set[str] = set()      # rotlib-free checks whose own formula was made wrong
         self.sympy_rule: dict[str, dict[str, Any]] = {}  # SymPy check id -> tools/sympy_rule.judge's classes
+        self.replacements: dict[str, Callable[..., Any]] = {}  # in a mutant: rotlib function -> its broken version
 
     def record(self, check_id: str, ok: bool | str) -> None:
         state = "pass" if ok is True else ("raise" if ok == "raise" else "fail")
@@ -219,6 +227,40 @@ class Recorder:
             self._perturb(check_id, g, l, limit=limit)
             self._sympy_rule(check_id, g, l, limit=limit)
             self._perturb_numeric(check_id, g, l, limit=limit)
+            self._mutate_formula(check_id, g, l, limit=limit)
+
+    def _mutate_formula(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
+        """A check that no rotlib function enters (its statement calls none; a name it reads that one computed
+        is a SymPy value, which rotlib does not make) and that no perturbed input failed: its own formula made
+        wrong (tools/sympy_rule.py's ``alternatives``: the chapter's functions it calls scaled, a product's
+        operands or a call's arguments swapped, a transpose dropped, a sum turned into a difference, an
+        exponent moved by one; each sub-expression everywhere it occurs at once). A check that one of them
+        fails compares two different constructions; ``simplify(x - x) == 0`` survives them all."""
+        import sympy as sp
+
+        if self.symbolic_kills.get(check_id) or check_id in self.formula_judged:
+            return
+        names = self.names.get(check_id, [])
+        scope = dict(g)
+        if l is not g:
+            scope.update(l)
+        chapter_functions = set(sympy_rule.chapter_functions(names, scope, g))
+        if self.calls or any(not sympy_rule.is_sympy(scope.get(name)) and name not in chapter_functions
+                             for name in set(names) & self.derived):
+            return
+        self.formula_judged.add(check_id)
+        namespaces = [g] if l is g else [g, l]
+        try:
+            with _time_limit(limit):
+                for label, test, env in sympy_rule.alternatives(self.tests[check_id], names, g, scope,
+                                                                 self.expressions.get(check_id),
+                                                                 sp.Symbol("mutation_epsilon"), namespaces):
+                    if sympy_rule.fails(test, env):
+                        self.symbolic_kills.setdefault(check_id, []).append(f"formula:{label}")
+                        self.undecided.discard(check_id)
+                        return
+        except _Timeout:
+            self.undecided.add(check_id)
 
     def _perturb_numeric(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
         """A check that no rotlib function enters (its statement calls none, no name it reads holds a value one
@@ -270,7 +312,8 @@ class Recorder:
             return
         self.sympy_rule[check_id] = sympy_rule.judge(self.tests[check_id], self.names.get(check_id, []), g, l,
                                                      self.sources.get(check_id, ""), _time_limit, limit,
-                                                     at_the_check=False)  # the whole chapter's run decides
+                                                     at_the_check=False,  # the whole chapter's run decides
+                                                     expression=self.expressions.get(check_id))
 
     def _perturb(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
         import sympy as sp
@@ -424,9 +467,42 @@ def _swapcase_sequence(args: tuple, kwargs: dict) -> tuple[tuple, dict, bool]:
     return tuple(new_args), new_kwargs, changed
 
 
+def _constant_key(value: Any) -> Any:
+    """What a "constant" mutant keys its remembered outputs by: a float output's shape (a tuple's, part by
+    part); None for an output it leaves alone."""
+    import numpy as np
+
+    if isinstance(value, tuple) and value:
+        keys = tuple(_constant_key(part) for part in value)
+        return None if all(key is None for key in keys) else ("tuple", keys)
+    if _is_numeric(value) and np.asarray(value).dtype.kind in "fc":
+        return ("float", np.shape(value))
+    return None
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    import numpy as np
+
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same_value(x, y) for x, y in zip(a, b))
+    try:
+        return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+    except Exception:
+        return a is b
+
+
+def _called_by_chapter() -> bool:
+    """Is the caller (this tool's wrappers skipped) the chapter's code (compiled as ``<stem:cell>``)?"""
+    frame = sys._getframe(2)
+    while frame is not None and frame.f_code.co_filename == __file__:
+        frame = frame.f_back
+    return frame is not None and frame.f_code.co_filename.startswith("<")
+
+
 def mutant(original: Callable[..., Any], kind: str, applied: list[bool]) -> Callable[..., Any]:
     """``original`` broken in one way; ``applied[0]`` becomes True once the break changed a call."""
     depth = [0]
+    remembered: dict[Any, Any] = {}   # "constant": the first output of each shape
 
     def broken(*args: Any, **kwargs: Any) -> Any:
         if depth[0]:  # only the outermost call is broken (a function that calls itself on a batch)
@@ -447,6 +523,16 @@ def mutant(original: Callable[..., Any], kind: str, applied: list[bool]) -> Call
                     return original(*new_args, **new_kwargs)
                 return original(*args, **kwargs)
             out = original(*args, **kwargs)
+            if kind == "constant":  # the function ignores its arguments: a second call returns the first's output
+                key = _constant_key(out)
+                if key is None or not _called_by_chapter():
+                    return out  # only the chapter's own calls (rotlib's iterations would not end)
+                if key not in remembered:
+                    remembered[key] = copy.deepcopy(out)
+                    return out
+                if not _same_value(remembered[key], out):
+                    applied[0] = True
+                return copy.deepcopy(remembered[key])
             transform = {"sign": _negate, "factor": _scale, "inverse": _inverse, "offset": _offset}.get(kind)
             if transform is None:
                 return out
@@ -505,11 +591,16 @@ def applicable(args: tuple, kwargs: dict, out: Any) -> set[str]:
         kinds.add("arg-sign")
     if _swapcase_sequence(args, kwargs)[2]:
         kinds.add("convention")
+    if _constant_key(out) is not None:
+        kinds.add("constant")
     return kinds
 
 
 def tracer(name: str, original: Callable[..., Any], recorder: Recorder) -> Callable[..., Any]:
     def traced(*args: Any, **kwargs: Any) -> Any:
+        replacement = recorder.replacements.get(name)
+        if replacement is not None:  # a mutant: a reference the chapter kept (in a dict, a closure) is broken too
+            return replacement(*args, **kwargs)
         recorder.calls.add(name)
         out = original(*args, **kwargs)
         if len(recorder.kinds.get(name, ())) < len(MUTATIONS):
@@ -780,6 +871,7 @@ def run_mutant(statements: list[Statement], baseline: Baseline, start: int, name
         applied = [False]
         broken = mutant(original, kind, applied)
         patch_everywhere({traced: broken})
+        recorder.replacements = {name: broken}
         recorder.outcome = {}
         recorder.symbolic = False
         replay_mutant(statements, baseline, start, namespace, recorder, name, broken, {id(traced), id(original)})
@@ -799,6 +891,7 @@ class ChapterResult:
     undecided: list[str] = field(default_factory=list)  # symbolic checks whose perturbations ran out of time
     sympy_rule: dict[str, dict[str, Any]] = field(default_factory=dict)  # SymPy check -> sympy_rule.judge
     numeric_judged: set[str] = field(default_factory=set)  # rotlib-free checks judged by perturbed inputs
+    formula_judged: set[str] = field(default_factory=set)  # rotlib-free checks whose formula was made wrong
 
     def vacuous(self) -> list[str]:
         """The SymPy checks that the literal rule counts as checks that cannot fail (tools/sympy_rule.py)."""
@@ -814,7 +907,7 @@ class ChapterResult:
         def judged(c: Check) -> bool:
             if self.only is None:
                 return True
-            perturbed = c.id in self.sympy_rule or c.id in self.numeric_judged
+            perturbed = c.id in self.sympy_rule or c.id in self.numeric_judged or c.id in self.formula_judged
             return bool(c.calls & set(self.only)) or (not self.only and perturbed)
 
         return [c for c in self.checks.values() if c.reached and c.id not in self.unclosed
@@ -837,10 +930,10 @@ def mutate_chapter(stem: str, only: list[str] | None = None, timeout: float = 30
     """Run one chapter unchanged, then every mutation of every rotlib function it calls (see replay_mutant)."""
     start_time = time.monotonic()
     path = path or CHAPTERS / f"{stem}.md"
-    statements, checks, tests, names = compile_chapter(stem, code_cells(path))
+    statements, checks, tests, names, expressions = compile_chapter(stem, code_cells(path))
     _quiet_plots()
     targets = rotlib_targets()
-    recorder = Recorder(tests, names, symbolic=True)
+    recorder = Recorder(tests, names, symbolic=True, expressions=expressions)
     recorder.sources = {cid: check.source for cid, check in checks.items()}
     restore_verify = patch_verify(recorder)
     traced = {original: tracer(name, original, recorder) for name, original in targets.items()}
@@ -897,7 +990,7 @@ def mutate_chapter(stem: str, only: list[str] | None = None, timeout: float = 30
     del baseline_outcome
     undecided = sorted(cid for cid in recorder.undecided if not checks[cid].killed_by)
     return ChapterResult(stem, checks, mutations, unclosed, time.monotonic() - start_time, only, undecided,
-                         dict(recorder.sympy_rule), set(recorder.numeric_judged))
+                         dict(recorder.sympy_rule), set(recorder.numeric_judged), set(recorder.formula_judged))
 
 
 def report_chapter(result: ChapterResult) -> None:
@@ -954,6 +1047,7 @@ def write_json(path: Path, results: list[ChapterResult]) -> None:
             "checks": {cid: {"kind": c.kind, "source": c.source, "calls": sorted(c.calls),
                              "reached": c.reached, "killed_by": c.killed_by} for cid, c in r.checks.items()},
             "unclosed": r.unclosed, "undecided": r.undecided, "numeric_judged": sorted(r.numeric_judged),
+            "formula_judged": sorted(r.formula_judged),
             "sympy_rule": {"counts": r.rule_counts(), "checks": r.sympy_rule}} for r in results}}, indent=1))
 
 

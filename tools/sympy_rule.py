@@ -34,7 +34,9 @@ with simplification on), and reports the counts of the other classes.
 
 from __future__ import annotations
 
+import ast
 import contextlib
+import copy
 import types
 from typing import Any, Iterator
 
@@ -233,6 +235,135 @@ def simplification_off(namespaces: list[dict[str, Any]]) -> Iterator[None]:
                 setattr(owner, name, original)
 
 
+class _SwapProduct(ast.NodeTransformer):
+    """Every product ``A * B`` / ``A @ B`` whose text is ``target`` becomes ``B * A``."""
+
+    def __init__(self, target: str):
+        self.target = target
+
+    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
+        self.generic_visit(node)
+        if isinstance(node.op, (ast.Mult, ast.MatMult)) and ast.unparse(node) == self.target:
+            return ast.BinOp(left=node.right, op=node.op, right=node.left)
+        return node
+
+
+class _SumToDifference(ast.NodeTransformer):
+    """Every sum ``A + B`` whose text is ``target`` becomes ``A - B``."""
+
+    def __init__(self, target: str):
+        self.target = target
+
+    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
+        self.generic_visit(node)
+        if isinstance(node.op, ast.Add) and ast.unparse(node) == self.target:
+            return ast.BinOp(left=node.left, op=ast.Sub(), right=node.right)
+        return node
+
+
+class _ExponentByOne(ast.NodeTransformer):
+    """Every power ``A ** n`` whose text is ``target`` becomes ``A ** (n + 1)``."""
+
+    def __init__(self, target: str):
+        self.target = target
+
+    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
+        self.generic_visit(node)
+        if isinstance(node.op, ast.Pow) and ast.unparse(node) == self.target:
+            return ast.BinOp(left=node.left, op=ast.Pow(),
+                             right=ast.BinOp(left=node.right, op=ast.Add(), right=ast.Constant(1)))
+        return node
+
+
+class _SwapArguments(ast.NodeTransformer):
+    """Every call whose text is ``target`` gets its first two positional arguments swapped."""
+
+    def __init__(self, target: str):
+        self.target = target
+
+    def visit_Call(self, node: ast.Call) -> ast.AST:
+        self.generic_visit(node)
+        if ast.unparse(node) == self.target:
+            return ast.Call(func=node.func, args=[node.args[1], node.args[0], *node.args[2:]],
+                            keywords=node.keywords)
+        return node
+
+
+class _DropTranspose(ast.NodeTransformer):
+    """Every ``X.T`` whose text is ``target`` becomes ``X``."""
+
+    def __init__(self, target: str):
+        self.target = target
+
+    def visit_Attribute(self, node: ast.Attribute) -> ast.AST:
+        self.generic_visit(node)
+        if node.attr == "T" and ast.unparse(node) == self.target:
+            return node.value
+        return node
+
+
+def _is_number(node: ast.expr) -> bool:
+    return isinstance(node, ast.Constant) or (isinstance(node, ast.UnaryOp) and isinstance(node.operand, ast.Constant))
+
+
+def claim_mutants(expression: ast.expr, filename: str = "<claim>") -> list[tuple[str, types.CodeType]]:
+    """The check's own formula typed wrong in the ways a derivation goes wrong, each sub-expression everywhere
+    it occurs at once (so that a formula compared with itself stays true): the operands of a product swapped
+    (``A * B`` -> ``B * A``, numbers excepted), a sum turned into a difference (``A + B`` -> ``A - B``; a
+    difference is left alone: ``x - x`` would become ``x + x``), an exponent moved by one (``A ** n`` ->
+    ``A ** (n + 1)``), the first two arguments of a call swapped (unless both are numbers: a shape), a
+    transpose dropped.
+    Returns (label, compiled test) for each mutated text that differs from the original."""
+    targets: list[tuple[str, Any]] = []
+    for node in ast.walk(expression):
+        if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Mult, ast.MatMult)) \
+                and not (_is_number(node.left) or _is_number(node.right)):
+            targets.append(("swap-product", _SwapProduct(ast.unparse(node))))
+        elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):
+            targets.append(("sum-to-difference", _SumToDifference(ast.unparse(node))))
+        elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            targets.append(("exponent-by-one", _ExponentByOne(ast.unparse(node))))
+        elif isinstance(node, ast.Call) and len(node.args) >= 2 and not any(isinstance(a, ast.Starred)
+                                                                           for a in node.args[:2]) \
+                and not all(_is_number(a) for a in node.args[:2]):  # zeros(2, 1) -> zeros(1, 2): a shape
+            targets.append(("swap-arguments", _SwapArguments(ast.unparse(node))))
+        elif isinstance(node, ast.Attribute) and node.attr == "T":
+            targets.append(("drop-transpose", _DropTranspose(ast.unparse(node))))
+    original = ast.unparse(expression)
+    mutants: dict[str, tuple[str, types.CodeType]] = {}
+    for kind, transformer in targets:
+        tree = ast.fix_missing_locations(transformer.visit(copy.deepcopy(expression)))
+        text = ast.unparse(tree)
+        if text != original and text not in mutants:
+            mutants[text] = (f"{kind}:{transformer.target}", compile(ast.Expression(tree), filename, "eval"))
+    return list(mutants.values())
+
+
+def chapter_functions(names: list[str], scope: dict[str, Any], g: dict[str, Any]) -> list[str]:
+    """The names a check reads that are functions the chapter defined (``def`` or ``lambda`` in its namespace)."""
+    return [name for name in names if isinstance(scope.get(name), types.FunctionType)
+            and scope[name].__globals__ is g]
+
+
+def scaled_function(function: Any, eps: Any, namespaces: list[dict[str, Any]]) -> Any:
+    """``function`` with its SymPy output scaled by ``1 + eps`` in every call (a zero stays zero, so that
+    ``f(x - x) == 0`` stays true); a call where it is the identity on its one argument with SymPy's simplifiers
+    off (a simplification wrapper: ``simplified(M)``) is left unchanged."""
+    import sympy as sp
+
+    def scaled(*args: Any, **kwargs: Any) -> Any:
+        out = function(*args, **kwargs)
+        if len(args) == 1 and not kwargs and isinstance(args[0], (sp.Basic, sp.MatrixBase)):
+            with simplification_off(namespaces):
+                if function(*args) == args[0]:
+                    return out
+        if isinstance(out, (sp.Expr, sp.MatrixBase)):
+            return out * (1 + eps)
+        return out
+
+    return scaled
+
+
 def _holds(test: types.CodeType, g: dict[str, Any], l: dict[str, Any]) -> bool:
     try:
         return bool(eval(test, g, l))
@@ -240,8 +371,34 @@ def _holds(test: types.CodeType, g: dict[str, Any], l: dict[str, Any]) -> bool:
         return False
 
 
+def fails(test: types.CodeType, env: dict[str, Any]) -> bool:
+    """Does the test come out false? (One that raises shows nothing about the mathematics: not a failure.)"""
+    try:
+        return not bool(eval(test, env))
+    except Exception:
+        return False
+
+
+def alternatives(test: types.CodeType, names: list[str], g: dict[str, Any], scope: dict[str, Any],
+                 expression: ast.expr | None, eps: Any,
+                 namespaces: list[dict[str, Any]]) -> list[tuple[str, types.CodeType, dict[str, Any]]]:
+    """The check made wrong where it is written, each as (label, test, namespace): each function the chapter
+    defined that it calls, scaled (:func:`scaled_function`), and each of its :func:`claim_mutants`. A real
+    identity between two different constructions fails under one of them; ``simplify(x - x) == 0`` and an
+    expression against itself after a substitution do not."""
+    out: list[tuple[str, types.CodeType, dict[str, Any]]] = []
+    for name in chapter_functions(names, scope, g):
+        env = dict(scope)
+        env[name] = scaled_function(scope[name], eps, namespaces)
+        out.append((f"chapter-function:{name}", test, env))
+    if expression is not None:
+        out.extend((label, code, scope) for label, code in claim_mutants(expression))
+    return out
+
+
 def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str, Any], source: str,
-          time_limit: Any, limit: int, at_the_check: bool = True) -> dict[str, Any]:
+          time_limit: Any, limit: int, at_the_check: bool = True,
+          expression: ast.expr | None = None) -> dict[str, Any]:
     """The classes of one passing SymPy check (see the module's docstring).
 
     ``time_limit(limit)`` is a context manager that raises on time out (tools/mutate_chapters.py's);
@@ -273,11 +430,25 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
         except Exception as error:  # the time limit, or a regime the test cannot run in
             return None if type(error).__name__ == "_Timeout" else False
 
+    def survives_alternatives() -> bool:
+        """No alternative (:func:`alternatives`) fails the check before any simplification or assumption."""
+        try:
+            with time_limit(limit), assumptions_dropped(plan), simplification_off(namespaces):
+                env_scope = dict(g)
+                if l is not g:
+                    env_scope.update(l)
+                return not any(fails(code, env) for _, code, env in
+                               alternatives(test, names, g, env_scope, expression, sp.Symbol("mutation_epsilon"),
+                                            namespaces))
+        except Exception:  # the time limit: undecided, counted as not vacuous
+            return False
+
     if at_the_check:
         result["without_assumptions"] = run(simplify=True)
     result["structural"] = run(simplify=False)
     if result["structural"]:
         inputs = [name for name in names if perturbed(scope.get(name), sp.Symbol("eps")) is not None]
         # vacuous: it holds, before any simplification or assumption, whatever any one of its inputs is
-        result["vacuous"] = bool(inputs) and all(run(simplify=False, perturb=name) for name in inputs)
+        result["vacuous"] = bool(inputs) and all(run(simplify=False, perturb=name) for name in inputs) \
+            and survives_alternatives()
     return result
