@@ -267,7 +267,9 @@ class Recorder:
         computed) can be failed by no mutation of rotlib: it is judged instead by perturbing its numeric inputs,
         one at a time (a float or complex array or number x -> 1.25 x + 0.1). One that still holds, whatever
         one of its inputs is, cannot fail. Checks that a rotlib function enters are never judged this way (a
-        perturbed input would hide two sides that share one code path)."""
+        perturbed input would hide two sides that share one code path). Discrete inputs (a count, a list, a
+        set, a dict of them: :func:`_discrete_perturbed`) are perturbed after the floats; a check that raises
+        there is not failed by it (a list one short raises an IndexError for reasons of its own)."""
         import numpy as np
 
         names = self.names.get(check_id, [])
@@ -277,9 +279,22 @@ class Recorder:
         if l is not g:
             scope.update(l)
         inputs = [name for name in names if _perturbable(scope.get(name))]
-        if not inputs:
+        discrete = [name for name in names if name not in inputs and not sympy_rule.is_sympy(scope.get(name))
+                    and _discrete_perturbed(scope.get(name)) is not None]
+        if not inputs and not discrete:
             return
         self.numeric_judged.add(check_id)
+        for name in discrete:
+            env = dict(scope)
+            env[name] = _discrete_perturbed(scope[name])
+            try:
+                with _time_limit(limit), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    if sympy_rule.fails(self.tests[check_id], env):
+                        self.symbolic_kills.setdefault(check_id, []).append(f"discrete:{name}")
+                        return
+            except _Timeout:
+                continue
         for name in inputs:
             env = dict(scope)
             value = scope[name]
@@ -359,6 +374,28 @@ def _perturbable(value: Any) -> bool:
     if isinstance(value, (float, complex, np.floating, np.complexfloating)):
         return True
     return isinstance(value, np.ndarray) and value.dtype.kind in "fc" and value.size > 0
+
+
+def _discrete_perturbed(value: Any) -> Any:
+    """A discrete input of a rotlib-free check made different: a count n -> n + 1, a list or tuple without its
+    last element, a set without one element, a dict with each value so perturbed (or, if none can be, without
+    its last item); None for anything else (a flag, a string, an empty container)."""
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)):
+        return None
+    if isinstance(value, (int, np.integer)):
+        return value + 1
+    if isinstance(value, (list, tuple)) and value:
+        return type(value)(value[:-1]) if isinstance(value, list) else tuple(value[:-1])
+    if isinstance(value, (set, frozenset)) and value:
+        return type(value)(list(value)[:-1])
+    if isinstance(value, dict) and value:
+        changed = {key: _discrete_perturbed(item) for key, item in value.items()}
+        if all(item is None for item in changed.values()):
+            return dict(list(value.items())[:-1])
+        return {key: value[key] if changed[key] is None else changed[key] for key in value}
+    return None
 
 
 @contextlib.contextmanager
