@@ -91,7 +91,8 @@ def test_an_identity_between_two_constructions_in_general_symbols_is_not_vacuous
     # sides are different formulas: a dropped transpose, or the chapter's product scaled, fails it
     namespace = identities_namespace()
     for source in ("sp.expand((a_s.T * general * b_s)[0] - (general.T * a_s * b_s.T).trace()) == 0",
-                   "multiply(z, conjugate(z)) == sp.Matrix([z.dot(z), 0])"):
+                   "multiply(z, conjugate(z)) == sp.Matrix([z.dot(z), 0])",
+                   "R.subs(t, sp.Rational(1, 3)).rank() == 2"):  # a full rank: R made singular fails it
         rule = judge(source, namespace)
         assert rule["structural"] and not rule["vacuous"], (source, rule)
 
@@ -101,7 +102,8 @@ def test_a_construction_against_itself_stays_vacuous_under_the_formula_mutations
     for source in ("sp.expand(multiply(z, z) - multiply(z, z)) == sp.zeros(2, 1)",  # a function on both sides
                    "simplified(R - R.subs(t, t)) == sp.zeros(2)",                   # a simplification wrapper
                    "simplified(R.subs(t, t)) == R",
-                   "sp.expand(R * R.T - R * R.T) == sp.zeros(2)"):                  # one product twice
+                   "sp.expand(R * R.T - R * R.T) == sp.zeros(2)",                   # one product twice
+                   "R.rank() == R.T.rank()"):                                         # singular R: both
         rule = judge(source, namespace)
         assert rule["structural"] and rule["vacuous"], (source, rule)
 

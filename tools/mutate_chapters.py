@@ -9,7 +9,10 @@ every check (an ``assert`` statement, a ``verify.against(...)`` call), and runs 
    everywhere rotlib and the chapter reference it, by a broken version (the output's sign flipped, the
    output scaled by a factor, the first two arguments swapped, the first argument's sign flipped, the
    inverse returned (a matrix transposed, a quaternion conjugated), an Euler sequence's case swapped, a
-   constant added to the output, which moves a zero);
+   constant added to the output, which moves a zero, or the arguments ignored: "constant", each call the
+   chapter makes returns the output of its first call of that shape, which makes the two sides of a negative
+   control (``not allclose(f(a), f(b))``) or a one-sided fact (random rotations do not commute) agree);
+   a reference the chapter keeps (in a dict, a closure) reaches the broken version too;
    every check's outcome is recorded (passed, failed, raised) and a failing check does not stop the run;
 3. SymPy checks (an assert whose expression reads a name bound to a SymPy expression or matrix, or to a
    list / tuple / dict of them) are also re-evaluated with each such name perturbed in turn (``x -> x + eps``,
@@ -25,9 +28,17 @@ every check (an ``assert`` statement, a ``verify.against(...)`` call), and runs 
 5. a numeric check that no rotlib function enters (its statement calls none, and no name it reads holds a
    value that one computed: a fact about typed numbers, numpy's or Python's arithmetic) cannot be failed by
    any mutation of rotlib; it is judged by perturbing its float inputs one at a time instead
-   (``x -> 1.25 x + 0.1``; a ``sympy.lambdify``-ed expression's values likewise), like a SymPy check.
-   Checks that rotlib enters are never judged this way (a perturbed input would hide two sides sharing one
-   code path).
+   (``x -> 1.25 x + 0.1``; a ``sympy.lambdify``-ed expression's values likewise), like a SymPy check, and
+   its discrete inputs likewise (a count ``n -> n + 1``, a list or set one element short, a dict's values so
+   perturbed: an integer count or a discrete set can fail). Checks that rotlib enters are never judged this
+   way (a perturbed input would hide two sides sharing one code path); a SymPy matrix input is also made
+   rank-deficient (its last row replaced by its first: a full rank survives ``+ eps``);
+6. a check whose statement calls no rotlib function and that no perturbed input fails (an identity in general
+   symbols holds whatever its inputs are) has its own formula made wrong (tools/sympy_rule.py's
+   ``alternatives``): each function the chapter defined that it calls scaled by ``1 + eps``, a product's
+   operands or a call's two arguments swapped, a transpose dropped, a sum made a difference, an exponent moved
+   by one, each sub-expression everywhere it occurs at once (so ``f(x) - f(x)`` and ``simplify(x - x)`` stay
+   true). A raise is not a failure there.
 
 A check is *killed* by a mutation when it fails or raises under it. A check that no mutation kills (none of
 the mutations of the functions the chapter calls, none of the perturbations of its SymPy inputs) cannot
@@ -49,9 +60,9 @@ The SymPy derivations that do not depend on rotlib are not repeated. A child run
     python tools/mutate_chapters.py --chapter conventions --function rot_z --json out.json
     python tools/mutate_chapters.py --no-mutants          # no mutant: perturbed inputs and the SymPy rule
 
-Limitations: negative controls (``assert not same(a, b)``, ``a != b``: they show that another check can fail)
-and one-sided facts (random rotations do not commute) are listed too: no mutation or perturbation makes
-their two sides agree. The mutations are of whole public functions at their boundary; a check whose two sides share a
+Limitations: a negative control (``assert not same(a, b)``, ``a != b``) whose two sides are typed values, or
+computed in other statements without rotlib, is listed: no mutation makes its sides agree (pin each side to a
+hand-derived value instead). The mutations are of whole public functions at their boundary; a check whose two sides share a
 private kernel is killed by a mutation of either public function, so the kernel sharing itself is not seen.
 The SymPy perturbation is of the names the check reads: a check comparing two separately typed copies of one
 formula is not seen either. The review of the chapters found those two kinds by reading.
@@ -178,6 +189,11 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
             code = compile(ast.Module(body=[node], type_ignores=[]), filename, "exec")
             reads = frozenset(n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load))
             defines = node.name if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) else ""
+            if defines:  # a function's own parameters and local variables are not names it reads
+                local = {a.arg for a in ast.walk(node) if isinstance(a, ast.arg)} | {
+                    n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+                globals_declared = {g for n in ast.walk(node) if isinstance(n, ast.Global) for g in n.names}
+                reads = frozenset(reads - (local - globals_declared))
             statements.append(Statement(code, inside, reads, defines))
     return statements, checks, tests, names, expressions
 
@@ -356,6 +372,20 @@ class Recorder:
                 kills.append(f"symbolic:{name}")
                 self.undecided.discard(check_id)
                 return  # one perturbation that fails the check is enough
+        for name in self.names.get(check_id, []):  # a matrix made rank-deficient (a full rank survives + eps)
+            singular = sympy_rule.degenerate(scope.get(name))
+            if singular is None:
+                continue
+            env = dict(scope)
+            env[name] = singular
+            try:
+                with _time_limit(limit):
+                    if sympy_rule.fails(self.tests[check_id], env):
+                        self.symbolic_kills.setdefault(check_id, []).append(f"degenerate:{name}")
+                        self.undecided.discard(check_id)
+                        return
+            except _Timeout:
+                self.undecided.add(check_id)
 
 
 class _Timeout(Exception):
@@ -769,7 +799,8 @@ def run_baseline(statements: list[Statement], namespace: dict[str, Any], recorde
         changed = {name for name, value in namespace.items() if name not in before or before[name] is not value}
         if recorder.calls or statement.reads & recorder.derived:  # a rotlib function entered these values
             recorder.derived |= changed | {n for n in statement.reads if n in namespace and _mutable(namespace[n])
-                                           and not isinstance(namespace[n], np.random.Generator)}
+                                           and not isinstance(namespace[n], np.random.Generator)
+                                           and not sympy_rule.is_sympy(namespace[n])}  # rotlib never edits SymPy
         recorder.derived |= {name for name in changed if _from_rotlib(namespace[name])}
         changed |= {name for name in statement.reads if name in namespace and _mutable(namespace[name])}
         written.append({name: _snapshot(namespace[name]) for name in changed})

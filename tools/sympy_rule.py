@@ -26,8 +26,14 @@ simplification is not vacuous by itself: SymPy does real mathematics when it bui
 (``cos(pi/2 - t)`` becomes ``sin(t)``, ``I**2`` becomes ``-1``), and a derived matrix that comes out equal to
 the typed one already at construction is a real check. It is vacuous when, in addition, its truth does not
 depend on what it compares: the check also holds before any simplification or assumption when each SymPy input
-it reads is replaced, one at a time, by an unrelated value (``x -> x + eps``). ``simplify(x - x) == 0`` and an
-expression compared with itself after a substitution are such checks; ``same_matrix(derived, stated)`` is not.
+it reads is replaced, one at a time, by an unrelated value (``x -> x + eps``; a matrix also made rank-deficient,
+:func:`degenerate`), *and* its own formula made wrong does not fail it (:func:`alternatives`: each function the
+chapter defined that it calls scaled by ``1 + eps``, a product's operands or a call's arguments swapped, a
+transpose dropped, a sum made a difference, an exponent moved by one; each sub-expression everywhere it occurs
+at once). ``simplify(x - x) == 0`` and an expression compared with itself after a substitution are such checks;
+``same_matrix(derived, stated)`` is not, and neither is an identity in general symbols between two different
+constructions (``a^T M b = tr(M^T a b^T)``, ``q q* = |q|^2`` with the chapter's product): it holds whatever
+its inputs are, as an identity must, but a wrong formula on one side fails it.
 The caller (``Recorder``) counts the vacuous ones among the checks that cannot fail (besides its own perturbation
 with simplification on), and reports the counts of the other classes.
 """
@@ -94,6 +100,18 @@ def perturbed(value: Any, eps: Any) -> Any:
         items = [v if perturbed(v, eps) is None or isinstance(v, (list, tuple, dict)) else perturbed(v, eps)
                  for v in value]
         return type(value)(items) if isinstance(value, list) else tuple(items)
+    return None
+
+
+def degenerate(value: Any) -> Any:
+    """A SymPy matrix with two rows or more, its last row replaced by its first (a rank, a determinant, a set of
+    eigenvalues changes: ``perturbed`` keeps a full rank full); None for anything else."""
+    import sympy as sp
+
+    if isinstance(value, sp.MatrixBase) and value.rows >= 2 and value.row(-1) != value.row(0):
+        copied = sp.Matrix(value)
+        copied[copied.rows - 1, :] = copied.row(0)
+        return copied
     return None
 
 
@@ -416,7 +434,7 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
 
     plan = drop_plan(namespaces)
 
-    def run(simplify: bool, perturb: str | None = None) -> bool | None:
+    def run(simplify: bool, perturb: str | None = None, change: Any = None) -> bool | None:
         try:
             with time_limit(limit), assumptions_dropped(plan), \
                     (contextlib.nullcontext() if simplify else simplification_off(namespaces)):
@@ -425,15 +443,18 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
                 env = dict(g)
                 if l is not g:
                     env.update(l)
-                env[perturb] = perturbed(env[perturb], sp.Symbol("mutation_epsilon"))
+                env[perturb] = change(env[perturb]) if change else perturbed(env[perturb],
+                                                                              sp.Symbol("mutation_epsilon"))
                 return _holds(test, env, env)
         except Exception as error:  # the time limit, or a regime the test cannot run in
             return None if type(error).__name__ == "_Timeout" else False
 
     def survives_alternatives() -> bool:
-        """No alternative (:func:`alternatives`) fails the check before any simplification or assumption."""
+        """No alternative (:func:`alternatives`) fails the check without its assumptions. SymPy's simplifiers
+        stay on here: with them off, a negated check (``not derives(...)``, a derivation that needs them) holds
+        for every alternative, the right formula too."""
         try:
-            with time_limit(limit), assumptions_dropped(plan), simplification_off(namespaces):
+            with time_limit(limit), assumptions_dropped(plan):
                 env_scope = dict(g)
                 if l is not g:
                     env_scope.update(l)
@@ -449,6 +470,8 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
     if result["structural"]:
         inputs = [name for name in names if perturbed(scope.get(name), sp.Symbol("eps")) is not None]
         # vacuous: it holds, before any simplification or assumption, whatever any one of its inputs is
+        matrices = [name for name in names if degenerate(scope.get(name)) is not None]
         result["vacuous"] = bool(inputs) and all(run(simplify=False, perturb=name) for name in inputs) \
+            and all(run(simplify=False, perturb=name, change=degenerate) for name in matrices) \
             and survives_alternatives()
     return result
