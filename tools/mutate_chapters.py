@@ -353,12 +353,16 @@ class Recorder:
         scope = dict(g)
         if l is not g:
             scope.update(l)
-        for name in self.names.get(check_id, []):
-            perturbed = sympy_rule.perturbed(scope.get(name), eps)  # a container: every SymPy entry at once
-            if perturbed is None:
+        names = self.names.get(check_id, [])
+        # x -> x + eps (a container: every SymPy entry at once); then a matrix made rank-deficient (a full rank
+        # survives + eps)
+        changes = [(f"symbolic:{name}", name, sympy_rule.perturbed(scope.get(name), eps)) for name in names] + \
+            [(f"degenerate:{name}", name, sympy_rule.degenerate(scope.get(name))) for name in names]
+        for label, name, changed in changes:
+            if changed is None:
                 continue
             env = dict(scope)
-            env[name] = perturbed
+            env[name] = changed
             try:
                 with _time_limit(limit):
                     holds = bool(eval(self.tests[check_id], env))
@@ -366,26 +370,11 @@ class Recorder:
                 self.undecided.add(check_id)
                 continue
             except Exception:
-                holds = False
-            kills = self.symbolic_kills.setdefault(check_id, [])
+                holds = label.startswith("degenerate:")  # a singular matrix that raises shows nothing
             if not holds:
-                kills.append(f"symbolic:{name}")
+                self.symbolic_kills.setdefault(check_id, []).append(label)
                 self.undecided.discard(check_id)
                 return  # one perturbation that fails the check is enough
-        for name in self.names.get(check_id, []):  # a matrix made rank-deficient (a full rank survives + eps)
-            singular = sympy_rule.degenerate(scope.get(name))
-            if singular is None:
-                continue
-            env = dict(scope)
-            env[name] = singular
-            try:
-                with _time_limit(limit):
-                    if sympy_rule.fails(self.tests[check_id], env):
-                        self.symbolic_kills.setdefault(check_id, []).append(f"degenerate:{name}")
-                        self.undecided.discard(check_id)
-                        return
-            except _Timeout:
-                self.undecided.add(check_id)
 
 
 class _Timeout(Exception):

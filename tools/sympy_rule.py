@@ -44,7 +44,7 @@ import ast
 import contextlib
 import copy
 import types
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 #: sympy functions that simplify or rewrite (module attributes; the chapters call them as ``sp.<name>``)
 SIMPLIFIERS = ("simplify", "trigsimp", "expand", "factor", "cancel", "together", "nsimplify", "ratsimp",
@@ -253,71 +253,37 @@ def simplification_off(namespaces: list[dict[str, Any]]) -> Iterator[None]:
                 setattr(owner, name, original)
 
 
-class _SwapProduct(ast.NodeTransformer):
-    """Every product ``A * B`` / ``A @ B`` whose text is ``target`` becomes ``B * A``."""
+class _Rewrite(ast.NodeTransformer):
+    """Every sub-expression whose text is ``target`` replaced by ``rewrite(node)``."""
 
-    def __init__(self, target: str):
+    def __init__(self, target: str, rewrite: Callable[[Any], ast.expr]):
         self.target = target
+        self.rewrite = rewrite
 
-    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
-        self.generic_visit(node)
-        if isinstance(node.op, (ast.Mult, ast.MatMult)) and ast.unparse(node) == self.target:
-            return ast.BinOp(left=node.right, op=node.op, right=node.left)
-        return node
-
-
-class _SumToDifference(ast.NodeTransformer):
-    """Every sum ``A + B`` whose text is ``target`` becomes ``A - B``."""
-
-    def __init__(self, target: str):
-        self.target = target
-
-    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
-        self.generic_visit(node)
-        if isinstance(node.op, ast.Add) and ast.unparse(node) == self.target:
-            return ast.BinOp(left=node.left, op=ast.Sub(), right=node.right)
-        return node
+    def visit(self, node: ast.AST) -> ast.AST:
+        if isinstance(node, ast.expr) and ast.unparse(node) == self.target:
+            return self.rewrite(node)
+        return self.generic_visit(node)
 
 
-class _ExponentByOne(ast.NodeTransformer):
-    """Every power ``A ** n`` whose text is ``target`` becomes ``A ** (n + 1)``."""
-
-    def __init__(self, target: str):
-        self.target = target
-
-    def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
-        self.generic_visit(node)
-        if isinstance(node.op, ast.Pow) and ast.unparse(node) == self.target:
-            return ast.BinOp(left=node.left, op=ast.Pow(),
-                             right=ast.BinOp(left=node.right, op=ast.Add(), right=ast.Constant(1)))
-        return node
-
-
-class _SwapArguments(ast.NodeTransformer):
-    """Every call whose text is ``target`` gets its first two positional arguments swapped."""
-
-    def __init__(self, target: str):
-        self.target = target
-
-    def visit_Call(self, node: ast.Call) -> ast.AST:
-        self.generic_visit(node)
-        if ast.unparse(node) == self.target:
-            return ast.Call(func=node.func, args=[node.args[1], node.args[0], *node.args[2:]],
-                            keywords=node.keywords)
-        return node
-
-
-class _DropTranspose(ast.NodeTransformer):
-    """Every ``X.T`` whose text is ``target`` becomes ``X``."""
-
-    def __init__(self, target: str):
-        self.target = target
-
-    def visit_Attribute(self, node: ast.Attribute) -> ast.AST:
-        self.generic_visit(node)
-        if node.attr == "T" and ast.unparse(node) == self.target:
-            return node.value
-        return node
+#: the claim mutations: kind -> (does it apply to this node?, the node rewritten)
+REWRITES: dict[str, tuple[Callable[[Any], bool], Callable[[Any], ast.expr]]] = {
+    "swap-product": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, (ast.Mult, ast.MatMult))
+                     and not (_is_number(n.left) or _is_number(n.right)),
+                     lambda n: ast.BinOp(left=n.right, op=n.op, right=n.left)),
+    "sum-to-difference": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, ast.Add),
+                          lambda n: ast.BinOp(left=n.left, op=ast.Sub(), right=n.right)),
+    "exponent-by-one": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, ast.Pow),
+                        lambda n: ast.BinOp(left=n.left, op=ast.Pow(),
+                                            right=ast.BinOp(left=n.right, op=ast.Add(), right=ast.Constant(1)))),
+    # unless both are numbers: zeros(2, 1) -> zeros(1, 2) is a shape
+    "swap-arguments": (lambda n: isinstance(n, ast.Call) and len(n.args) >= 2
+                       and not any(isinstance(a, ast.Starred) for a in n.args[:2])
+                       and not all(_is_number(a) for a in n.args[:2]),
+                       lambda n: ast.Call(func=n.func, args=[n.args[1], n.args[0], *n.args[2:]],
+                                          keywords=n.keywords)),
+    "drop-transpose": (lambda n: isinstance(n, ast.Attribute) and n.attr == "T", lambda n: n.value),
+}
 
 
 def _is_number(node: ast.expr) -> bool:
@@ -332,21 +298,8 @@ def claim_mutants(expression: ast.expr, filename: str = "<claim>") -> list[tuple
     ``A ** (n + 1)``), the first two arguments of a call swapped (unless both are numbers: a shape), a
     transpose dropped.
     Returns (label, compiled test) for each mutated text that differs from the original."""
-    targets: list[tuple[str, Any]] = []
-    for node in ast.walk(expression):
-        if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Mult, ast.MatMult)) \
-                and not (_is_number(node.left) or _is_number(node.right)):
-            targets.append(("swap-product", _SwapProduct(ast.unparse(node))))
-        elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):
-            targets.append(("sum-to-difference", _SumToDifference(ast.unparse(node))))
-        elif isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
-            targets.append(("exponent-by-one", _ExponentByOne(ast.unparse(node))))
-        elif isinstance(node, ast.Call) and len(node.args) >= 2 and not any(isinstance(a, ast.Starred)
-                                                                           for a in node.args[:2]) \
-                and not all(_is_number(a) for a in node.args[:2]):  # zeros(2, 1) -> zeros(1, 2): a shape
-            targets.append(("swap-arguments", _SwapArguments(ast.unparse(node))))
-        elif isinstance(node, ast.Attribute) and node.attr == "T":
-            targets.append(("drop-transpose", _DropTranspose(ast.unparse(node))))
+    targets = [(kind, _Rewrite(ast.unparse(node), rewrite)) for node in ast.walk(expression)
+               for kind, (applies, rewrite) in REWRITES.items() if applies(node)]
     original = ast.unparse(expression)
     mutants: dict[str, tuple[str, types.CodeType]] = {}
     for kind, transformer in targets:
