@@ -108,6 +108,17 @@ def test_a_construction_against_itself_stays_vacuous_under_the_formula_mutations
         assert rule["structural"] and rule["vacuous"], (source, rule)
 
 
+def test_a_set_of_exact_values_is_an_input_like_a_list():
+    # gimbal_lock: the angles where a sequence locks, against a typed set (not judged before: a Python set)
+    eps = sp.Symbol("eps")
+    assert sympy_rule.is_sympy({sp.pi, -sp.pi}) and sympy_rule.perturbed({sp.pi}, eps) == {sp.pi + eps}
+    namespace = chapter_namespace()
+    namespace["expected"] = {-sp.pi / 2, sp.pi / 2}
+    rule = judge("set(sp.solveset(sp.cos(t), t, sp.Interval.Ropen(-sp.pi, sp.pi))) == expected", namespace)
+    assert rule["structural"] and not rule["vacuous"]
+    assert judge("set(expected) == expected", namespace)["vacuous"]
+
+
 def test_claim_mutants_rewrite_each_sub_expression_everywhere_at_once():
     expression = ast.parse("f(a * b, c.T) + a * b == c ** 2", mode="eval").body
     labels = sorted(label for label, _ in sympy_rule.claim_mutants(expression))

@@ -71,22 +71,22 @@ def create_symbols_without_assumptions() -> None:
 
 
 def is_sympy(value: Any) -> bool:
-    """A SymPy expression or matrix, or a list / tuple / dict holding one (one level deep)."""
+    """A SymPy expression or matrix, or a list / tuple / set / dict holding one (one level deep)."""
     import sympy as sp
 
     if isinstance(value, (sp.Basic, sp.MatrixBase)):
         return True
     if isinstance(value, dict):
         return any(isinstance(v, (sp.Basic, sp.MatrixBase)) for v in (*value.keys(), *value.values()))
-    if isinstance(value, (list, tuple)):
+    if isinstance(value, (list, tuple, set, frozenset)):
         return any(isinstance(v, (sp.Basic, sp.MatrixBase)) for v in value)
     return False
 
 
 def perturbed(value: Any, eps: Any) -> Any:
     """``value + eps`` for a SymPy expression, ``+ eps`` in every entry of a matrix, and every SymPy entry of a
-    list / tuple / dict perturbed at once (a check reading ``derived[axis]`` sees it, whatever ``axis`` is);
-    None for anything else."""
+    list / tuple / set / dict perturbed at once (a check reading ``derived[axis]`` sees it, whatever ``axis``
+    is); None for anything else."""
     import sympy as sp
 
     if isinstance(value, sp.MatrixBase):
@@ -100,6 +100,8 @@ def perturbed(value: Any, eps: Any) -> Any:
         items = [v if perturbed(v, eps) is None or isinstance(v, (list, tuple, dict)) else perturbed(v, eps)
                  for v in value]
         return type(value)(items) if isinstance(value, list) else tuple(items)
+    if isinstance(value, (set, frozenset)) and is_sympy(value):  # a set of exact values: each moved
+        return type(value)(v + eps if isinstance(v, sp.Expr) else v for v in value)
     return None
 
 
