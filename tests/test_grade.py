@@ -560,6 +560,20 @@ def test_an_output_flood_does_not_grow_the_grader(batch):
     assert batch["records"]["flood"]["score"] == 2.0  # its own answer still counts
 
 
+def test_the_graders_peak_memory_is_its_own_not_its_starters():
+    """The peak the gradebook reports is the grader's: a grader started by a process of 300 MB (a test worker, a
+    notebook server) reports its own few tens of MB (getrusage's ru_maxrss reported the starter's 300), and the
+    peak still grows with what the grader itself holds."""
+    starter = bytearray(300 << 20)
+    starter[::4096] = b"\1" * len(starter[::4096])  # resident, as a long-running worker's memory is
+    probe = "from rotlib.grading.grade import own_peak_rss_mb as p; held = bytearray({0} << 20); " \
+            "held[::4096] = b'\\1' * len(held[::4096]); print(p())"
+    reports = [float(subprocess.run([sys.executable, "-c", probe.format(mb)], capture_output=True, text=True,
+                                    check=True).stdout) for mb in (0, 200)]
+    del starter
+    assert reports[0] < 150 and 200 < reports[1] < 350, reports
+
+
 @pytest.mark.slow  # a sandboxed batch or a notebook graded (make check leaves it out)
 @needs_sandbox
 def test_deleted_cells_do_not_shrink_the_maximum(batch):

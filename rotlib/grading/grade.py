@@ -459,13 +459,27 @@ def feedback_text(record: Record, assignment: assignments.Assignment, as_html: b
     return "<!doctype html><meta charset=utf-8><title>Feedback</title>\n" + "\n".join(body) + "\n"
 
 
+def own_peak_rss_mb(status: pathlib.Path = pathlib.Path("/proc/self/status")) -> float:
+    """The grader's own peak resident memory in MB: Linux's VmHWM, which starts afresh at exec. (getrusage's
+    ru_maxrss does not: it keeps the peak of the process that started the grader, from before the exec.)"""
+    import resource
+
+    try:
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return round(int(line.split()[1]) / 1024, 1)
+    except OSError:
+        pass
+    return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)  # (no /proc: the usual peak)
+
+
 def write_outputs(records: list[Record], assignment: assignments.Assignment, out: pathlib.Path,
                   options: argparse.Namespace) -> None:
     write_gradebook(records, assignment, out / "grades.csv")
     import resource
 
     usage = resource.getrusage(resource.RUSAGE_SELF)  # the grader's own process: not its sandboxes or parsers
-    peak_mb, cpu = round(usage.ru_maxrss / 1024, 1), round(usage.ru_utime + usage.ru_stime, 2)
+    peak_mb, cpu = own_peak_rss_mb(), round(usage.ru_utime + usage.ru_stime, 2)
     (out / "grades.json").write_text(json.dumps({"assignment": assignment.name, "isolation": "bubblewrap"
                                                  if options.sandboxed else "none", "grader_peak_rss_mb": peak_mb,
                                                  "grader_cpu_seconds": cpu, "notebooks": records}, indent=1))
