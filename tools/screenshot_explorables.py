@@ -15,7 +15,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tools"), str(ROOT / "bench")]
 from bench_explorables import PAGES  # noqa: E402  (explorable -> its chapter)
-from site_browser import after_layout, launch, serve, wait_until  # noqa: E402
+from site_browser import after_layout, browser_on_site, wait_until  # noqa: E402
 
 SCREENS = {  # file suffix: browser context options, the book's theme
     "375-dark": ({"viewport": {"width": 375, "height": 812}, "is_mobile": True,
@@ -60,20 +60,12 @@ def main(argv: list[str] | None = None) -> int:
     if not (args.site / "chapters").is_dir():
         parser.error(f"{args.site} is not a built site (no chapters/ in it); build it with tools/build_book.py")
     args.out.mkdir(parents=True, exist_ok=True)
-    from playwright.sync_api import sync_playwright
-
-    server, base = serve(args.site)
-    try:
-        with sync_playwright() as playwright:
-            browser = launch(playwright)
-            for name in args.only or PAGES:
-                for screen in SCREENS:
-                    path = shoot(browser, base, name, screen, args.out)
-                    print(f"{path.relative_to(args.out.parent) if path.is_relative_to(args.out.parent) else path}: "
-                          f"{path.stat().st_size / 1000:.0f} KB")
-            browser.close()
-    finally:
-        server.shutdown()
+    with browser_on_site(args.site) as (browser, base):
+        for name in args.only or PAGES:
+            for screen in SCREENS:
+                path = shoot(browser, base, name, screen, args.out)
+                print(f"{path.relative_to(args.out.parent) if path.is_relative_to(args.out.parent) else path}: "
+                      f"{path.stat().st_size / 1000:.0f} KB")
     return 0
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tools"), str(ROOT / "tests")]
 from page_survey import DARK_STORAGE, LIGHT_STORAGE, PHONE  # noqa: E402
-from site_browser import after_layout, launch, serve, wait_for_math  # noqa: E402
+from site_browser import after_layout, browser_on_site, wait_for_math  # noqa: E402
 
 # page name (of the PNG) -> (the page in the site, a text of the block that holds the formula (prose, outside
 # the formula), whether it is in a solution to open first)
@@ -90,27 +90,19 @@ def main() -> int:
     parser.add_argument("--label", required=True, help="before or after (part of the file name)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "screenshots" / "phone-math")
     args = parser.parse_args()
-    from playwright.sync_api import sync_playwright
-
     args.out.mkdir(parents=True, exist_ok=True)
-    server, url = serve(args.site)
-    try:
-        with sync_playwright() as playwright:
-            browser = launch(playwright)
-            for mode, (scheme, storage) in MODES.items():
-                context = browser.new_context(viewport=PHONE, device_scale_factor=2, is_mobile=True,
-                                              has_touch=True, color_scheme=scheme)
-                context.add_init_script(storage)
-                page = context.new_page()
-                for name, (path, anchor, solution) in SHOTS.items():
-                    target = args.out / f"{name}-{args.label}-{mode}.png"
-                    target.write_bytes(small_png(shoot(page, f"{url}/{path}", anchor, solution)))
-                    print(f"{target.relative_to(ROOT) if target.is_relative_to(ROOT) else target}: "
-                          f"{target.stat().st_size // 1024} KB")
-                context.close()
-            browser.close()
-    finally:
-        server.shutdown()
+    with browser_on_site(args.site) as (browser, url):
+        for mode, (scheme, storage) in MODES.items():
+            context = browser.new_context(viewport=PHONE, device_scale_factor=2, is_mobile=True,
+                                          has_touch=True, color_scheme=scheme)
+            context.add_init_script(storage)
+            page = context.new_page()
+            for name, (path, anchor, solution) in SHOTS.items():
+                target = args.out / f"{name}-{args.label}-{mode}.png"
+                target.write_bytes(small_png(shoot(page, f"{url}/{path}", anchor, solution)))
+                print(f"{target.relative_to(ROOT) if target.is_relative_to(ROOT) else target}: "
+                      f"{target.stat().st_size // 1024} KB")
+            context.close()
     return 0
 
 

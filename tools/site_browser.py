@@ -3,6 +3,7 @@ playwright launches it here (never a browser playwright downloads), and a built 
 by a stdlib http.server thread."""
 from __future__ import annotations
 
+import contextlib
 import functools
 import http.server
 import threading
@@ -33,6 +34,24 @@ def serve(directory: Path) -> tuple[http.server.ThreadingHTTPServer, str]:
 
 def launch(playwright):
     return playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS, headless=True)
+
+
+@contextlib.contextmanager
+def browser_on_site(directory: Path):
+    """The built site in ``directory`` served (``serve``) and Chromium launched (``launch``) for a tool's
+    session: yields (browser, base URL); both are stopped afterwards, whatever happened."""
+    from playwright.sync_api import sync_playwright
+
+    server, base = serve(directory)
+    try:
+        with sync_playwright() as playwright:
+            browser = launch(playwright)
+            try:
+                yield browser, base
+            finally:
+                browser.close()
+    finally:
+        server.shutdown()
 
 
 def wait_until(page, condition: str, what: str, arg=None, timeout_ms: int = WAIT_MS):
