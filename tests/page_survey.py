@@ -38,6 +38,9 @@ LAYOUT_SHIFTS = """() => new Promise(done => {
         // progressive rendering, not a script's doing)
         inArticle: entry.sources.some(s => s.node && s.node.nodeType === 1 && !!s.node.closest('article.bd-article')
                                            && !s.node.closest('table')),
+        // (a shift of table parts alone, the browser widening a table while its rows arrive)
+        inTableOnly: entry.sources.length > 0 && entry.sources.every(s => s.node && s.node.nodeType === 1
+                                                                          && !!s.node.closest('table')),
         sources: entry.sources.map(s => s.node && s.node.nodeType === 1 ? s.node.tagName + '.' + s.node.className
                                                                       : String(s.node && s.node.nodeName))})))
       .observe({type: 'layout-shift', buffered: true});

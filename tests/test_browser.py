@@ -347,9 +347,6 @@ def test_page_contents_come_before_the_article_yet_stand_on_its_right(browser_co
     assert record.problems() == [], "\n".join(record.problems())
 
 
-TABLE_PARTS = {"TABLE", "THEAD", "TBODY", "TR", "TD", "TH", "CAPTION", "COLGROUP", "COL"}
-
-
 @pytest.mark.parametrize("screen", ["phone", "desktop"], ids=["375px", "1280px"])
 def test_the_text_does_not_move_while_the_page_loads(page_survey, screen):
     """Nothing in the article moves once the page is parsed (Chromium's layout-shift entries, every chapter): no
@@ -367,8 +364,7 @@ def test_the_text_does_not_move_while_the_page_loads(page_survey, screen):
         layout = seen["layout_shifts"]
         shifts = [s for s in layout["shifts"] if not s["input"]]
         text_moved = [s for s in shifts if s["inArticle"] and s["at"] >= layout["parsed"]]
-        table_parsing = [s for s in shifts if s["at"] < layout["parsed"] and s["sources"]
-                         and all(source.split(".")[0] in TABLE_PARTS for source in s["sources"])]
+        table_parsing = [s for s in shifts if s["at"] < layout["parsed"] and s["inTableOnly"]]
         if text_moved or sum(s["value"] for s in shifts if s not in table_parsing) > 0.025:
             moved[stem] = {"parsed at": layout["parsed"], "shifts": shifts}
         if seen["problems"]:
