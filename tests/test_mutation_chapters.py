@@ -48,7 +48,7 @@ def test_fixture_lists_exactly_the_checks_that_cannot_fail(fixture_run):
     chapter = data["chapters"]["fixture"]
     dead = marked_checks("DEAD")
     live = marked_checks("LIVE")
-    assert len(dead) == 4 and len(live) == 5, (dead, live)
+    assert len(dead) == 7 and len(live) == 9, (dead, live)
     listed = set(chapter["cannot_fail"]) | set(chapter["unclosed"])
     assert listed == dead, result.stdout
     for check_id in live:
@@ -70,14 +70,29 @@ def test_fixture_mutations_and_attribution(fixture_run):
     # the sympy identity is failed by perturbing one of its inputs, not by any rotlib mutation
     identity = chapter["checks"]["fixture:2:4"]
     assert identity["killed_by"] and all(k.startswith("symbolic:") for k in identity["killed_by"])
-    assert data["checks"] == 9 and data["cannot_fail"] == 4
+    assert data["checks"] == 16 and data["cannot_fail"] == 7
     # a fact no rotlib function enters is judged by perturbing its numeric inputs, never by a mutation
     fact = chapter["checks"]["fixture:4:2"]
     assert fact["calls"] == [] and fact["killed_by"] == ["numeric:axis"]
-    assert set(chapter["numeric_judged"]) == {"fixture:4:2", "fixture:4:3"}
+    assert set(chapter["numeric_judged"]) == {"fixture:4:2", "fixture:4:3", "fixture:7:2", "fixture:7:3"}
     # the literal SymPy rule: the expression against itself holds before any simplification or assumption
     rule = chapter["sympy_rule"]["checks"]
     assert rule["fixture:2:5"]["vacuous"] and not rule["fixture:2:4"]["vacuous"]
+
+
+def test_fixture_new_kinds_of_checks_each_fail_under_their_mutation(fixture_run):
+    _, data = fixture_run
+    checks = data["chapters"]["fixture"]["checks"]
+    # a rotlib function kept in a dict is broken in a mutant too (it was never reached before)
+    assert any(k.startswith("rot_z/") for k in checks["fixture:5:2"]["killed_by"])
+    # a negative control: the 'constant' mutation (every call returns the first output) makes its sides agree
+    assert "quat_mul/constant" in checks["fixture:5:4"]["killed_by"]
+    # an identity in general symbols holds whatever its inputs; the chapter's own product scaled fails it
+    assert "formula:chapter-function:multiply" in checks["fixture:6:5"]["killed_by"]
+    rule = data["chapters"]["fixture"]["sympy_rule"]["checks"]
+    assert not rule["fixture:6:5"]["vacuous"] and rule["fixture:6:6"]["vacuous"]
+    # a count: its list one element short fails it
+    assert checks["fixture:7:2"]["killed_by"] == ["discrete:sequences"]
 
 
 def test_sample_of_the_chapters_finds_no_check_that_cannot_fail(tmp_path):

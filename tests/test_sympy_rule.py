@@ -33,7 +33,7 @@ def judge(source: str, namespace: dict) -> dict:
     names = sorted({n.id for n in ast.walk(test) if isinstance(n, ast.Name)})
     code = compile(test, "<check>", "eval")
     assert eval(code, namespace), "the synthetic check must pass unchanged"
-    return sympy_rule.judge(code, names, namespace, namespace, source, no_limit, 10)
+    return sympy_rule.judge(code, names, namespace, namespace, source, no_limit, 10, expression=test.body)
 
 
 def chapter_namespace() -> dict:
@@ -65,6 +65,69 @@ def test_a_derivation_done_when_the_expression_is_built_is_not_vacuous():
     # true before any simplification (SymPy turned cos(pi/2 - t) into sin(t)), but it compares two things
     rule = judge("sp.simplify(X_B - typed) == sp.zeros(2, 1)", chapter_namespace())
     assert rule["structural"] and not rule["vacuous"]
+
+
+def identities_namespace() -> dict:
+    """General symbols and two functions a chapter defines (a product of complex numbers as pairs, the
+    conjugate), and a simplification wrapper like gimbal_lock's ``simplified``."""
+    namespace = chapter_namespace()
+    exec("""
+a_s, b_s = sp.Matrix(sp.symbols("a_1:4", real=True)), sp.Matrix(sp.symbols("b_1:4", real=True))
+general = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"r_{i}{j}", real=True))
+z = sp.Matrix(sp.symbols("z_0:2", real=True))
+def conjugate(w):
+    return sp.Matrix([w[0], -w[1]])
+def multiply(v, w):
+    return sp.Matrix([v[0] * w[0] - v[1] * w[1], v[0] * w[1] + v[1] * w[0]])
+def simplified(m):
+    return m.applyfunc(sp.simplify)
+R = sp.Matrix([[sp.cos(t), -sp.sin(t)], [sp.sin(t), sp.cos(t)]])
+""", namespace)
+    return namespace
+
+
+def test_an_identity_between_two_constructions_in_general_symbols_is_not_vacuous():
+    # true before any simplification, and whatever its inputs (an identity holds for every input), but its two
+    # sides are different formulas: a dropped transpose, or the chapter's product scaled, fails it
+    namespace = identities_namespace()
+    for source in ("sp.expand((a_s.T * general * b_s)[0] - (general.T * a_s * b_s.T).trace()) == 0",
+                   "multiply(z, conjugate(z)) == sp.Matrix([z.dot(z), 0])",
+                   "R.subs(t, sp.Rational(1, 3)).rank() == 2"):  # a full rank: R made singular fails it
+        rule = judge(source, namespace)
+        assert rule["structural"] and not rule["vacuous"], (source, rule)
+
+
+def test_a_construction_against_itself_stays_vacuous_under_the_formula_mutations():
+    namespace = identities_namespace()
+    for source in ("sp.expand(multiply(z, z) - multiply(z, z)) == sp.zeros(2, 1)",  # a function on both sides
+                   "simplified(R - R.subs(t, t)) == sp.zeros(2)",                   # a simplification wrapper
+                   "simplified(R.subs(t, t)) == R",
+                   "sp.expand(R * R.T - R * R.T) == sp.zeros(2)",                   # one product twice
+                   "R.rank() == R.T.rank()"):                                         # singular R: both
+        rule = judge(source, namespace)
+        assert rule["structural"] and rule["vacuous"], (source, rule)
+
+
+def test_a_set_of_exact_values_is_an_input_like_a_list():
+    # gimbal_lock: the angles where a sequence locks, against a typed set (not judged before: a Python set)
+    eps = sp.Symbol("eps")
+    assert sympy_rule.is_sympy({sp.pi, -sp.pi}) and sympy_rule.perturbed({sp.pi}, eps) == {sp.pi + eps}
+    namespace = chapter_namespace()
+    namespace["expected"] = {-sp.pi / 2, sp.pi / 2}
+    rule = judge("set(sp.solveset(sp.cos(t), t, sp.Interval.Ropen(-sp.pi, sp.pi))) == expected", namespace)
+    assert rule["structural"] and not rule["vacuous"]
+    assert judge("set(expected) == expected", namespace)["vacuous"]
+
+
+def test_claim_mutants_rewrite_each_sub_expression_everywhere_at_once():
+    expression = ast.parse("f(a * b, c.T) + a * b == c ** 2", mode="eval").body
+    labels = sorted(label for label, _ in sympy_rule.claim_mutants(expression))
+    assert labels == ["drop-transpose:c.T", "exponent-by-one:c ** 2", "sum-to-difference:f(a * b, c.T) + a * b",
+                      "swap-arguments:f(a * b, c.T)", "swap-product:a * b"]
+    swapped = dict(sympy_rule.claim_mutants(expression))["swap-product:a * b"]
+    assert eval(swapped, {"f": lambda x, y: x, "a": sp.Matrix([[1, 1], [0, 1]]), "b": sp.Matrix([[1, 0], [1, 1]]),
+                          "c": sp.eye(2)}) is False  # both occurrences of a * b became b * a
+    assert sympy_rule.claim_mutants(ast.parse("sp.simplify(x - x) == 0", mode="eval").body) == []
 
 
 def test_a_check_that_uses_its_assumption():

@@ -9,7 +9,10 @@ every check (an ``assert`` statement, a ``verify.against(...)`` call), and runs 
    everywhere rotlib and the chapter reference it, by a broken version (the output's sign flipped, the
    output scaled by a factor, the first two arguments swapped, the first argument's sign flipped, the
    inverse returned (a matrix transposed, a quaternion conjugated), an Euler sequence's case swapped, a
-   constant added to the output, which moves a zero);
+   constant added to the output, which moves a zero, or the arguments ignored: "constant", each call the
+   chapter makes returns the output of its first call of that shape, which makes the two sides of a negative
+   control (``not allclose(f(a), f(b))``) or a one-sided fact (random rotations do not commute) agree);
+   a reference the chapter keeps (in a dict, a closure) reaches the broken version too;
    every check's outcome is recorded (passed, failed, raised) and a failing check does not stop the run;
 3. SymPy checks (an assert whose expression reads a name bound to a SymPy expression or matrix, or to a
    list / tuple / dict of them) are also re-evaluated with each such name perturbed in turn (``x -> x + eps``,
@@ -25,9 +28,17 @@ every check (an ``assert`` statement, a ``verify.against(...)`` call), and runs 
 5. a numeric check that no rotlib function enters (its statement calls none, and no name it reads holds a
    value that one computed: a fact about typed numbers, numpy's or Python's arithmetic) cannot be failed by
    any mutation of rotlib; it is judged by perturbing its float inputs one at a time instead
-   (``x -> 1.25 x + 0.1``; a ``sympy.lambdify``-ed expression's values likewise), like a SymPy check.
-   Checks that rotlib enters are never judged this way (a perturbed input would hide two sides sharing one
-   code path).
+   (``x -> 1.25 x + 0.1``; a ``sympy.lambdify``-ed expression's values likewise), like a SymPy check, and
+   its discrete inputs likewise (a count ``n -> n + 1``, a list or set one element short, a dict's values so
+   perturbed: an integer count or a discrete set can fail). Checks that rotlib enters are never judged this
+   way (a perturbed input would hide two sides sharing one code path); a SymPy matrix input is also made
+   rank-deficient (its last row replaced by its first: a full rank survives ``+ eps``);
+6. a check whose statement calls no rotlib function and that no perturbed input fails (an identity in general
+   symbols holds whatever its inputs are) has its own formula made wrong (tools/sympy_rule.py's
+   ``alternatives``): each function the chapter defined that it calls scaled by ``1 + eps``, a product's
+   operands or a call's two arguments swapped, a transpose dropped, a sum made a difference, an exponent moved
+   by one, each sub-expression everywhere it occurs at once (so ``f(x) - f(x)`` and ``simplify(x - x)`` stay
+   true). A raise is not a failure there.
 
 A check is *killed* by a mutation when it fails or raises under it. A check that no mutation kills (none of
 the mutations of the functions the chapter calls, none of the perturbations of its SymPy inputs) cannot
@@ -49,9 +60,9 @@ The SymPy derivations that do not depend on rotlib are not repeated. A child run
     python tools/mutate_chapters.py --chapter conventions --function rot_z --json out.json
     python tools/mutate_chapters.py --no-mutants          # no mutant: perturbed inputs and the SymPy rule
 
-Limitations: negative controls (``assert not same(a, b)``, ``a != b``: they show that another check can fail)
-and one-sided facts (random rotations do not commute) are listed too: no mutation or perturbation makes
-their two sides agree. The mutations are of whole public functions at their boundary; a check whose two sides share a
+Limitations: a negative control (``assert not same(a, b)``, ``a != b``) whose two sides are typed values, or
+computed in other statements without rotlib, is listed: no mutation makes its sides agree (pin each side to a
+hand-derived value instead). The mutations are of whole public functions at their boundary; a check whose two sides share a
 private kernel is killed by a mutation of either public function, so the kernel sharing itself is not seen.
 The SymPy perturbation is of the names the check reads: a check comparing two separately typed copies of one
 formula is not seen either. The review of the chapters found those two kinds by reading.
@@ -86,7 +97,7 @@ CHAPTERS = ROOT / "chapters"
 #: --sample: two chapters and a few of the functions they call (the test suite runs this, < 60 s)
 SAMPLE = {"conventions": ["rot_z", "quat_mul", "axis_angle_to_quat"]}
 
-MUTATIONS = ("sign", "factor", "swap", "arg-sign", "inverse", "convention", "offset")
+MUTATIONS = ("sign", "factor", "swap", "arg-sign", "inverse", "convention", "offset", "constant")
 FACTOR = 1.25
 OFFSET = 0.1   # "offset": a zero output (a pure quaternion's scalar part, a distance of 0) is a fixed point of the
                # other kinds, so a check that it is zero could be failed by none of them
@@ -145,12 +156,15 @@ class Statement:
 
 
 def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[str, Check],
-                                                            dict[str, types.CodeType], dict[str, list[str]]]:
-    """The chapter's top-level statements, instrumented; its checks; each assert's test as code; its names."""
+                                                            dict[str, types.CodeType], dict[str, list[str]],
+                                                            dict[str, ast.expr]]:
+    """The chapter's top-level statements, instrumented; its checks; each assert's test as code; its names;
+    its test as an expression (the claim mutations of tools/sympy_rule.py rewrite it)."""
     statements: list[Statement] = []
     checks: dict[str, Check] = {}
     tests: dict[str, types.CodeType] = {}
     names: dict[str, list[str]] = {}
+    expressions: dict[str, ast.expr] = {}
     for index, source in enumerate(cells):
         prefix = f"{stem}:{index}"
         filename = f"<{prefix}>"
@@ -167,6 +181,7 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
             checks[check_id] = Check(check_id, "assert", line)
             tests[check_id] = compile(ast.Expression(test), filename, "eval")
             names[check_id] = sorted({n.id for n in ast.walk(test) if isinstance(n, ast.Name)})
+            expressions[check_id] = copy.deepcopy(test)
         for node in tree.body:
             first, last = node.lineno, getattr(node, "end_lineno", node.lineno)
             inside = [cid for cid in checks if cid.startswith(prefix + ":")
@@ -174,8 +189,13 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
             code = compile(ast.Module(body=[node], type_ignores=[]), filename, "exec")
             reads = frozenset(n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load))
             defines = node.name if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) else ""
+            if defines:  # a function's own parameters and local variables are not names it reads
+                local = {a.arg for a in ast.walk(node) if isinstance(a, ast.arg)} | {
+                    n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+                globals_declared = {g for n in ast.walk(node) if isinstance(n, ast.Global) for g in n.names}
+                reads = frozenset(reads - (local - globals_declared))
             statements.append(Statement(code, inside, reads, defines))
-    return statements, checks, tests, names
+    return statements, checks, tests, names, expressions
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -183,9 +203,11 @@ def compile_chapter(stem: str, cells: list[str]) -> tuple[list[Statement], dict[
 
 
 class Recorder:
-    def __init__(self, tests: dict[str, types.CodeType], names: dict[str, list[str]], symbolic: bool):
+    def __init__(self, tests: dict[str, types.CodeType], names: dict[str, list[str]], symbolic: bool,
+                 expressions: dict[str, ast.expr] | None = None):
         self.tests = tests
         self.names = names
+        self.expressions = expressions or {}
         self.symbolic = symbolic
         self.outcome: dict[str, str] = {}          # check id -> "pass" | "fail" | "raise"
         self.symbolic_kills: dict[str, list[str]] = {}
@@ -198,7 +220,9 @@ class Recorder:
         self.sources: dict[str, str] = {}          # check id -> its line (the SymPy rule reads it)
         self.derived: set[str] = set()             # names whose value a rotlib function entered (baseline)
         self.numeric_judged: set[str] = set()      # rotlib-free numeric checks, judged by perturbing inputs
+        self.formula_judged: set[str] = set()      # rotlib-free checks whose own formula was made wrong
         self.sympy_rule: dict[str, dict[str, Any]] = {}  # SymPy check id -> tools/sympy_rule.judge's classes
+        self.replacements: dict[str, Callable[..., Any]] = {}  # in a mutant: rotlib function -> its broken version
 
     def record(self, check_id: str, ok: bool | str) -> None:
         state = "pass" if ok is True else ("raise" if ok == "raise" else "fail")
@@ -219,13 +243,49 @@ class Recorder:
             self._perturb(check_id, g, l, limit=limit)
             self._sympy_rule(check_id, g, l, limit=limit)
             self._perturb_numeric(check_id, g, l, limit=limit)
+            self._mutate_formula(check_id, g, l, limit=limit)
+
+    def _mutate_formula(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
+        """A check that no rotlib function enters (its statement calls none; a name it reads that one computed
+        is a SymPy value, which rotlib does not make) and that no perturbed input failed: its own formula made
+        wrong (tools/sympy_rule.py's ``alternatives``: the chapter's functions it calls scaled, a product's
+        operands or a call's arguments swapped, a transpose dropped, a sum turned into a difference, an
+        exponent moved by one; each sub-expression everywhere it occurs at once). A check that one of them
+        fails compares two different constructions; ``simplify(x - x) == 0`` survives them all."""
+        import sympy as sp
+
+        if self.symbolic_kills.get(check_id) or check_id in self.formula_judged:
+            return
+        names = self.names.get(check_id, [])
+        scope = dict(g)
+        if l is not g:
+            scope.update(l)
+        chapter_functions = set(sympy_rule.chapter_functions(names, scope, g))
+        if self.calls or any(not sympy_rule.is_sympy(scope.get(name)) and name not in chapter_functions
+                             for name in set(names) & self.derived):
+            return
+        self.formula_judged.add(check_id)
+        namespaces = [g] if l is g else [g, l]
+        try:
+            with _time_limit(limit):
+                for label, test, env in sympy_rule.alternatives(self.tests[check_id], names, g, scope,
+                                                                 self.expressions.get(check_id),
+                                                                 sp.Symbol("mutation_epsilon"), namespaces):
+                    if sympy_rule.fails(test, env):
+                        self.symbolic_kills.setdefault(check_id, []).append(f"formula:{label}")
+                        self.undecided.discard(check_id)
+                        return
+        except _Timeout:
+            self.undecided.add(check_id)
 
     def _perturb_numeric(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
         """A check that no rotlib function enters (its statement calls none, no name it reads holds a value one
         computed) can be failed by no mutation of rotlib: it is judged instead by perturbing its numeric inputs,
         one at a time (a float or complex array or number x -> 1.25 x + 0.1). One that still holds, whatever
         one of its inputs is, cannot fail. Checks that a rotlib function enters are never judged this way (a
-        perturbed input would hide two sides that share one code path)."""
+        perturbed input would hide two sides that share one code path). Discrete inputs (a count, a list, a
+        set, a dict of them: :func:`_discrete_perturbed`) are perturbed after the floats; a check that raises
+        there is not failed by it (a list one short raises an IndexError for reasons of its own)."""
         import numpy as np
 
         names = self.names.get(check_id, [])
@@ -235,9 +295,22 @@ class Recorder:
         if l is not g:
             scope.update(l)
         inputs = [name for name in names if _perturbable(scope.get(name))]
-        if not inputs:
+        discrete = [name for name in names if name not in inputs and not sympy_rule.is_sympy(scope.get(name))
+                    and _discrete_perturbed(scope.get(name)) is not None]
+        if not inputs and not discrete:
             return
         self.numeric_judged.add(check_id)
+        for name in discrete:
+            env = dict(scope)
+            env[name] = _discrete_perturbed(scope[name])
+            try:
+                with _time_limit(limit), warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    if sympy_rule.fails(self.tests[check_id], env):
+                        self.symbolic_kills.setdefault(check_id, []).append(f"discrete:{name}")
+                        return
+            except _Timeout:
+                continue
         for name in inputs:
             env = dict(scope)
             value = scope[name]
@@ -270,7 +343,8 @@ class Recorder:
             return
         self.sympy_rule[check_id] = sympy_rule.judge(self.tests[check_id], self.names.get(check_id, []), g, l,
                                                      self.sources.get(check_id, ""), _time_limit, limit,
-                                                     at_the_check=False)  # the whole chapter's run decides
+                                                     at_the_check=False,  # the whole chapter's run decides
+                                                     expression=self.expressions.get(check_id))
 
     def _perturb(self, check_id: str, g: dict[str, Any], l: dict[str, Any], limit: int) -> None:
         import sympy as sp
@@ -279,12 +353,16 @@ class Recorder:
         scope = dict(g)
         if l is not g:
             scope.update(l)
-        for name in self.names.get(check_id, []):
-            perturbed = sympy_rule.perturbed(scope.get(name), eps)  # a container: every SymPy entry at once
-            if perturbed is None:
+        names = self.names.get(check_id, [])
+        # x -> x + eps (a container: every SymPy entry at once); then a matrix made rank-deficient (a full rank
+        # survives + eps)
+        changes = [(f"symbolic:{name}", name, sympy_rule.perturbed(scope.get(name), eps)) for name in names] + \
+            [(f"degenerate:{name}", name, sympy_rule.degenerate(scope.get(name))) for name in names]
+        for label, name, changed in changes:
+            if changed is None:
                 continue
             env = dict(scope)
-            env[name] = perturbed
+            env[name] = changed
             try:
                 with _time_limit(limit):
                     holds = bool(eval(self.tests[check_id], env))
@@ -292,10 +370,9 @@ class Recorder:
                 self.undecided.add(check_id)
                 continue
             except Exception:
-                holds = False
-            kills = self.symbolic_kills.setdefault(check_id, [])
+                holds = label.startswith("degenerate:")  # a singular matrix that raises shows nothing
             if not holds:
-                kills.append(f"symbolic:{name}")
+                self.symbolic_kills.setdefault(check_id, []).append(label)
                 self.undecided.discard(check_id)
                 return  # one perturbation that fails the check is enough
 
@@ -316,6 +393,28 @@ def _perturbable(value: Any) -> bool:
     if isinstance(value, (float, complex, np.floating, np.complexfloating)):
         return True
     return isinstance(value, np.ndarray) and value.dtype.kind in "fc" and value.size > 0
+
+
+def _discrete_perturbed(value: Any) -> Any:
+    """A discrete input of a rotlib-free check made different: a count n -> n + 1, a list or tuple without its
+    last element, a set without one element, a dict with each value so perturbed (or, if none can be, without
+    its last item); None for anything else (a flag, a string, an empty container)."""
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)):
+        return None
+    if isinstance(value, (int, np.integer)):
+        return value + 1
+    if isinstance(value, (list, tuple)) and value:
+        return type(value)(value[:-1]) if isinstance(value, list) else tuple(value[:-1])
+    if isinstance(value, (set, frozenset)) and value:
+        return type(value)(list(value)[:-1])
+    if isinstance(value, dict) and value:
+        changed = {key: _discrete_perturbed(item) for key, item in value.items()}
+        if all(item is None for item in changed.values()):
+            return dict(list(value.items())[:-1])
+        return {key: value[key] if changed[key] is None else changed[key] for key in value}
+    return None
 
 
 @contextlib.contextmanager
@@ -424,9 +523,42 @@ def _swapcase_sequence(args: tuple, kwargs: dict) -> tuple[tuple, dict, bool]:
     return tuple(new_args), new_kwargs, changed
 
 
+def _constant_key(value: Any) -> Any:
+    """What a "constant" mutant keys its remembered outputs by: a float output's shape (a tuple's, part by
+    part); None for an output it leaves alone."""
+    import numpy as np
+
+    if isinstance(value, tuple) and value:
+        keys = tuple(_constant_key(part) for part in value)
+        return None if all(key is None for key in keys) else ("tuple", keys)
+    if _is_numeric(value) and np.asarray(value).dtype.kind in "fc":
+        return ("float", np.shape(value))
+    return None
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    import numpy as np
+
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same_value(x, y) for x, y in zip(a, b))
+    try:
+        return bool(np.array_equal(np.asarray(a), np.asarray(b)))
+    except Exception:
+        return a is b
+
+
+def _called_by_chapter() -> bool:
+    """Is the caller (this tool's wrappers skipped) the chapter's code (compiled as ``<stem:cell>``)?"""
+    frame = sys._getframe(2)
+    while frame is not None and frame.f_code.co_filename == __file__:
+        frame = frame.f_back
+    return frame is not None and frame.f_code.co_filename.startswith("<")
+
+
 def mutant(original: Callable[..., Any], kind: str, applied: list[bool]) -> Callable[..., Any]:
     """``original`` broken in one way; ``applied[0]`` becomes True once the break changed a call."""
     depth = [0]
+    remembered: dict[Any, Any] = {}   # "constant": the first output of each shape
 
     def broken(*args: Any, **kwargs: Any) -> Any:
         if depth[0]:  # only the outermost call is broken (a function that calls itself on a batch)
@@ -447,6 +579,16 @@ def mutant(original: Callable[..., Any], kind: str, applied: list[bool]) -> Call
                     return original(*new_args, **new_kwargs)
                 return original(*args, **kwargs)
             out = original(*args, **kwargs)
+            if kind == "constant":  # the function ignores its arguments: a second call returns the first's output
+                key = _constant_key(out)
+                if key is None or not _called_by_chapter():
+                    return out  # only the chapter's own calls (rotlib's iterations would not end)
+                if key not in remembered:
+                    remembered[key] = copy.deepcopy(out)
+                    return out
+                if not _same_value(remembered[key], out):
+                    applied[0] = True
+                return copy.deepcopy(remembered[key])
             transform = {"sign": _negate, "factor": _scale, "inverse": _inverse, "offset": _offset}.get(kind)
             if transform is None:
                 return out
@@ -505,11 +647,16 @@ def applicable(args: tuple, kwargs: dict, out: Any) -> set[str]:
         kinds.add("arg-sign")
     if _swapcase_sequence(args, kwargs)[2]:
         kinds.add("convention")
+    if _constant_key(out) is not None:
+        kinds.add("constant")
     return kinds
 
 
 def tracer(name: str, original: Callable[..., Any], recorder: Recorder) -> Callable[..., Any]:
     def traced(*args: Any, **kwargs: Any) -> Any:
+        replacement = recorder.replacements.get(name)
+        if replacement is not None:  # a mutant: a reference the chapter kept (in a dict, a closure) is broken too
+            return replacement(*args, **kwargs)
         recorder.calls.add(name)
         out = original(*args, **kwargs)
         if len(recorder.kinds.get(name, ())) < len(MUTATIONS):
@@ -641,7 +788,8 @@ def run_baseline(statements: list[Statement], namespace: dict[str, Any], recorde
         changed = {name for name, value in namespace.items() if name not in before or before[name] is not value}
         if recorder.calls or statement.reads & recorder.derived:  # a rotlib function entered these values
             recorder.derived |= changed | {n for n in statement.reads if n in namespace and _mutable(namespace[n])
-                                           and not isinstance(namespace[n], np.random.Generator)}
+                                           and not isinstance(namespace[n], np.random.Generator)
+                                           and not sympy_rule.is_sympy(namespace[n])}  # rotlib never edits SymPy
         recorder.derived |= {name for name in changed if _from_rotlib(namespace[name])}
         changed |= {name for name in statement.reads if name in namespace and _mutable(namespace[name])}
         written.append({name: _snapshot(namespace[name]) for name in changed})
@@ -780,6 +928,7 @@ def run_mutant(statements: list[Statement], baseline: Baseline, start: int, name
         applied = [False]
         broken = mutant(original, kind, applied)
         patch_everywhere({traced: broken})
+        recorder.replacements = {name: broken}
         recorder.outcome = {}
         recorder.symbolic = False
         replay_mutant(statements, baseline, start, namespace, recorder, name, broken, {id(traced), id(original)})
@@ -799,6 +948,7 @@ class ChapterResult:
     undecided: list[str] = field(default_factory=list)  # symbolic checks whose perturbations ran out of time
     sympy_rule: dict[str, dict[str, Any]] = field(default_factory=dict)  # SymPy check -> sympy_rule.judge
     numeric_judged: set[str] = field(default_factory=set)  # rotlib-free checks judged by perturbed inputs
+    formula_judged: set[str] = field(default_factory=set)  # rotlib-free checks whose formula was made wrong
 
     def vacuous(self) -> list[str]:
         """The SymPy checks that the literal rule counts as checks that cannot fail (tools/sympy_rule.py)."""
@@ -814,7 +964,7 @@ class ChapterResult:
         def judged(c: Check) -> bool:
             if self.only is None:
                 return True
-            perturbed = c.id in self.sympy_rule or c.id in self.numeric_judged
+            perturbed = c.id in self.sympy_rule or c.id in self.numeric_judged or c.id in self.formula_judged
             return bool(c.calls & set(self.only)) or (not self.only and perturbed)
 
         return [c for c in self.checks.values() if c.reached and c.id not in self.unclosed
@@ -837,10 +987,10 @@ def mutate_chapter(stem: str, only: list[str] | None = None, timeout: float = 30
     """Run one chapter unchanged, then every mutation of every rotlib function it calls (see replay_mutant)."""
     start_time = time.monotonic()
     path = path or CHAPTERS / f"{stem}.md"
-    statements, checks, tests, names = compile_chapter(stem, code_cells(path))
+    statements, checks, tests, names, expressions = compile_chapter(stem, code_cells(path))
     _quiet_plots()
     targets = rotlib_targets()
-    recorder = Recorder(tests, names, symbolic=True)
+    recorder = Recorder(tests, names, symbolic=True, expressions=expressions)
     recorder.sources = {cid: check.source for cid, check in checks.items()}
     restore_verify = patch_verify(recorder)
     traced = {original: tracer(name, original, recorder) for name, original in targets.items()}
@@ -897,7 +1047,7 @@ def mutate_chapter(stem: str, only: list[str] | None = None, timeout: float = 30
     del baseline_outcome
     undecided = sorted(cid for cid in recorder.undecided if not checks[cid].killed_by)
     return ChapterResult(stem, checks, mutations, unclosed, time.monotonic() - start_time, only, undecided,
-                         dict(recorder.sympy_rule), set(recorder.numeric_judged))
+                         dict(recorder.sympy_rule), set(recorder.numeric_judged), set(recorder.formula_judged))
 
 
 def report_chapter(result: ChapterResult) -> None:
@@ -954,6 +1104,7 @@ def write_json(path: Path, results: list[ChapterResult]) -> None:
             "checks": {cid: {"kind": c.kind, "source": c.source, "calls": sorted(c.calls),
                              "reached": c.reached, "killed_by": c.killed_by} for cid, c in r.checks.items()},
             "unclosed": r.unclosed, "undecided": r.undecided, "numeric_judged": sorted(r.numeric_judged),
+            "formula_judged": sorted(r.formula_judged),
             "sympy_rule": {"counts": r.rule_counts(), "checks": r.sympy_rule}} for r in results}}, indent=1))
 
 

@@ -26,17 +26,25 @@ simplification is not vacuous by itself: SymPy does real mathematics when it bui
 (``cos(pi/2 - t)`` becomes ``sin(t)``, ``I**2`` becomes ``-1``), and a derived matrix that comes out equal to
 the typed one already at construction is a real check. It is vacuous when, in addition, its truth does not
 depend on what it compares: the check also holds before any simplification or assumption when each SymPy input
-it reads is replaced, one at a time, by an unrelated value (``x -> x + eps``). ``simplify(x - x) == 0`` and an
-expression compared with itself after a substitution are such checks; ``same_matrix(derived, stated)`` is not.
+it reads is replaced, one at a time, by an unrelated value (``x -> x + eps``; a matrix also made rank-deficient,
+:func:`degenerate`), *and* its own formula made wrong does not fail it (:func:`alternatives`: each function the
+chapter defined that it calls scaled by ``1 + eps``, a product's operands or a call's arguments swapped, a
+transpose dropped, a sum made a difference, an exponent moved by one; each sub-expression everywhere it occurs
+at once). ``simplify(x - x) == 0`` and an expression compared with itself after a substitution are such checks;
+``same_matrix(derived, stated)`` is not, and neither is an identity in general symbols between two different
+constructions (``a^T M b = tr(M^T a b^T)``, ``q q* = |q|^2`` with the chapter's product): it holds whatever
+its inputs are, as an identity must, but a wrong formula on one side fails it.
 The caller (``Recorder``) counts the vacuous ones among the checks that cannot fail (besides its own perturbation
 with simplification on), and reports the counts of the other classes.
 """
 
 from __future__ import annotations
 
+import ast
 import contextlib
+import copy
 import types
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 #: sympy functions that simplify or rewrite (module attributes; the chapters call them as ``sp.<name>``)
 SIMPLIFIERS = ("simplify", "trigsimp", "expand", "factor", "cancel", "together", "nsimplify", "ratsimp",
@@ -63,22 +71,22 @@ def create_symbols_without_assumptions() -> None:
 
 
 def is_sympy(value: Any) -> bool:
-    """A SymPy expression or matrix, or a list / tuple / dict holding one (one level deep)."""
+    """A SymPy expression or matrix, or a list / tuple / set / dict holding one (one level deep)."""
     import sympy as sp
 
     if isinstance(value, (sp.Basic, sp.MatrixBase)):
         return True
     if isinstance(value, dict):
         return any(isinstance(v, (sp.Basic, sp.MatrixBase)) for v in (*value.keys(), *value.values()))
-    if isinstance(value, (list, tuple)):
+    if isinstance(value, (list, tuple, set, frozenset)):
         return any(isinstance(v, (sp.Basic, sp.MatrixBase)) for v in value)
     return False
 
 
 def perturbed(value: Any, eps: Any) -> Any:
     """``value + eps`` for a SymPy expression, ``+ eps`` in every entry of a matrix, and every SymPy entry of a
-    list / tuple / dict perturbed at once (a check reading ``derived[axis]`` sees it, whatever ``axis`` is);
-    None for anything else."""
+    list / tuple / set / dict perturbed at once (a check reading ``derived[axis]`` sees it, whatever ``axis``
+    is); None for anything else."""
     import sympy as sp
 
     if isinstance(value, sp.MatrixBase):
@@ -92,6 +100,20 @@ def perturbed(value: Any, eps: Any) -> Any:
         items = [v if perturbed(v, eps) is None or isinstance(v, (list, tuple, dict)) else perturbed(v, eps)
                  for v in value]
         return type(value)(items) if isinstance(value, list) else tuple(items)
+    if isinstance(value, (set, frozenset)) and is_sympy(value):  # a set of exact values: each moved
+        return type(value)(v + eps if isinstance(v, sp.Expr) else v for v in value)
+    return None
+
+
+def degenerate(value: Any) -> Any:
+    """A SymPy matrix with two rows or more, its last row replaced by its first (a rank, a determinant, a set of
+    eigenvalues changes: ``perturbed`` keeps a full rank full); None for anything else."""
+    import sympy as sp
+
+    if isinstance(value, sp.MatrixBase) and value.rows >= 2 and value.row(-1) != value.row(0):
+        copied = sp.Matrix(value)
+        copied[copied.rows - 1, :] = copied.row(0)
+        return copied
     return None
 
 
@@ -233,6 +255,88 @@ def simplification_off(namespaces: list[dict[str, Any]]) -> Iterator[None]:
                 setattr(owner, name, original)
 
 
+class _Rewrite(ast.NodeTransformer):
+    """Every sub-expression whose text is ``target`` replaced by ``rewrite(node)``."""
+
+    def __init__(self, target: str, rewrite: Callable[[Any], ast.expr]):
+        self.target = target
+        self.rewrite = rewrite
+
+    def visit(self, node: ast.AST) -> ast.AST:
+        if isinstance(node, ast.expr) and ast.unparse(node) == self.target:
+            return self.rewrite(node)
+        return self.generic_visit(node)
+
+
+#: the claim mutations: kind -> (does it apply to this node?, the node rewritten)
+REWRITES: dict[str, tuple[Callable[[Any], bool], Callable[[Any], ast.expr]]] = {
+    "swap-product": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, (ast.Mult, ast.MatMult))
+                     and not (_is_number(n.left) or _is_number(n.right)),
+                     lambda n: ast.BinOp(left=n.right, op=n.op, right=n.left)),
+    "sum-to-difference": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, ast.Add),
+                          lambda n: ast.BinOp(left=n.left, op=ast.Sub(), right=n.right)),
+    "exponent-by-one": (lambda n: isinstance(n, ast.BinOp) and isinstance(n.op, ast.Pow),
+                        lambda n: ast.BinOp(left=n.left, op=ast.Pow(),
+                                            right=ast.BinOp(left=n.right, op=ast.Add(), right=ast.Constant(1)))),
+    # unless both are numbers: zeros(2, 1) -> zeros(1, 2) is a shape
+    "swap-arguments": (lambda n: isinstance(n, ast.Call) and len(n.args) >= 2
+                       and not any(isinstance(a, ast.Starred) for a in n.args[:2])
+                       and not all(_is_number(a) for a in n.args[:2]),
+                       lambda n: ast.Call(func=n.func, args=[n.args[1], n.args[0], *n.args[2:]],
+                                          keywords=n.keywords)),
+    "drop-transpose": (lambda n: isinstance(n, ast.Attribute) and n.attr == "T", lambda n: n.value),
+}
+
+
+def _is_number(node: ast.expr) -> bool:
+    return isinstance(node, ast.Constant) or (isinstance(node, ast.UnaryOp) and isinstance(node.operand, ast.Constant))
+
+
+def claim_mutants(expression: ast.expr, filename: str = "<claim>") -> list[tuple[str, types.CodeType]]:
+    """The check's own formula typed wrong in the ways a derivation goes wrong, each sub-expression everywhere
+    it occurs at once (so that a formula compared with itself stays true): the operands of a product swapped
+    (``A * B`` -> ``B * A``, numbers excepted), a sum turned into a difference (``A + B`` -> ``A - B``; a
+    difference is left alone: ``x - x`` would become ``x + x``), an exponent moved by one (``A ** n`` ->
+    ``A ** (n + 1)``), the first two arguments of a call swapped (unless both are numbers: a shape), a
+    transpose dropped.
+    Returns (label, compiled test) for each mutated text that differs from the original."""
+    targets = [(kind, _Rewrite(ast.unparse(node), rewrite)) for node in ast.walk(expression)
+               for kind, (applies, rewrite) in REWRITES.items() if applies(node)]
+    original = ast.unparse(expression)
+    mutants: dict[str, tuple[str, types.CodeType]] = {}
+    for kind, transformer in targets:
+        tree = ast.fix_missing_locations(transformer.visit(copy.deepcopy(expression)))
+        text = ast.unparse(tree)
+        if text != original and text not in mutants:
+            mutants[text] = (f"{kind}:{transformer.target}", compile(ast.Expression(tree), filename, "eval"))
+    return list(mutants.values())
+
+
+def chapter_functions(names: list[str], scope: dict[str, Any], g: dict[str, Any]) -> list[str]:
+    """The names a check reads that are functions the chapter defined (``def`` or ``lambda`` in its namespace)."""
+    return [name for name in names if isinstance(scope.get(name), types.FunctionType)
+            and scope[name].__globals__ is g]
+
+
+def scaled_function(function: Any, eps: Any, namespaces: list[dict[str, Any]]) -> Any:
+    """``function`` with its SymPy output scaled by ``1 + eps`` in every call (a zero stays zero, so that
+    ``f(x - x) == 0`` stays true); a call where it is the identity on its one argument with SymPy's simplifiers
+    off (a simplification wrapper: ``simplified(M)``) is left unchanged."""
+    import sympy as sp
+
+    def scaled(*args: Any, **kwargs: Any) -> Any:
+        out = function(*args, **kwargs)
+        if len(args) == 1 and not kwargs and isinstance(args[0], (sp.Basic, sp.MatrixBase)):
+            with simplification_off(namespaces):
+                if function(*args) == args[0]:
+                    return out
+        if isinstance(out, (sp.Expr, sp.MatrixBase)):
+            return out * (1 + eps)
+        return out
+
+    return scaled
+
+
 def _holds(test: types.CodeType, g: dict[str, Any], l: dict[str, Any]) -> bool:
     try:
         return bool(eval(test, g, l))
@@ -240,8 +344,34 @@ def _holds(test: types.CodeType, g: dict[str, Any], l: dict[str, Any]) -> bool:
         return False
 
 
+def fails(test: types.CodeType, env: dict[str, Any]) -> bool:
+    """Does the test come out false? (One that raises shows nothing about the mathematics: not a failure.)"""
+    try:
+        return not bool(eval(test, env))
+    except Exception:
+        return False
+
+
+def alternatives(test: types.CodeType, names: list[str], g: dict[str, Any], scope: dict[str, Any],
+                 expression: ast.expr | None, eps: Any,
+                 namespaces: list[dict[str, Any]]) -> list[tuple[str, types.CodeType, dict[str, Any]]]:
+    """The check made wrong where it is written, each as (label, test, namespace): each function the chapter
+    defined that it calls, scaled (:func:`scaled_function`), and each of its :func:`claim_mutants`. A real
+    identity between two different constructions fails under one of them; ``simplify(x - x) == 0`` and an
+    expression against itself after a substitution do not."""
+    out: list[tuple[str, types.CodeType, dict[str, Any]]] = []
+    for name in chapter_functions(names, scope, g):
+        env = dict(scope)
+        env[name] = scaled_function(scope[name], eps, namespaces)
+        out.append((f"chapter-function:{name}", test, env))
+    if expression is not None:
+        out.extend((label, code, scope) for label, code in claim_mutants(expression))
+    return out
+
+
 def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str, Any], source: str,
-          time_limit: Any, limit: int, at_the_check: bool = True) -> dict[str, Any]:
+          time_limit: Any, limit: int, at_the_check: bool = True,
+          expression: ast.expr | None = None) -> dict[str, Any]:
     """The classes of one passing SymPy check (see the module's docstring).
 
     ``time_limit(limit)`` is a context manager that raises on time out (tools/mutate_chapters.py's);
@@ -259,7 +389,7 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
 
     plan = drop_plan(namespaces)
 
-    def run(simplify: bool, perturb: str | None = None) -> bool | None:
+    def run(simplify: bool, perturb: str | None = None, change: Any = None) -> bool | None:
         try:
             with time_limit(limit), assumptions_dropped(plan), \
                     (contextlib.nullcontext() if simplify else simplification_off(namespaces)):
@@ -268,10 +398,26 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
                 env = dict(g)
                 if l is not g:
                     env.update(l)
-                env[perturb] = perturbed(env[perturb], sp.Symbol("mutation_epsilon"))
+                env[perturb] = change(env[perturb]) if change else perturbed(env[perturb],
+                                                                              sp.Symbol("mutation_epsilon"))
                 return _holds(test, env, env)
         except Exception as error:  # the time limit, or a regime the test cannot run in
             return None if type(error).__name__ == "_Timeout" else False
+
+    def survives_alternatives() -> bool:
+        """No alternative (:func:`alternatives`) fails the check without its assumptions. SymPy's simplifiers
+        stay on here: with them off, a negated check (``not derives(...)``, a derivation that needs them) holds
+        for every alternative, the right formula too."""
+        try:
+            with time_limit(limit), assumptions_dropped(plan):
+                env_scope = dict(g)
+                if l is not g:
+                    env_scope.update(l)
+                return not any(fails(code, env) for _, code, env in
+                               alternatives(test, names, g, env_scope, expression, sp.Symbol("mutation_epsilon"),
+                                            namespaces))
+        except Exception:  # the time limit: undecided, counted as not vacuous
+            return False
 
     if at_the_check:
         result["without_assumptions"] = run(simplify=True)
@@ -279,5 +425,8 @@ def judge(test: types.CodeType, names: list[str], g: dict[str, Any], l: dict[str
     if result["structural"]:
         inputs = [name for name in names if perturbed(scope.get(name), sp.Symbol("eps")) is not None]
         # vacuous: it holds, before any simplification or assumption, whatever any one of its inputs is
-        result["vacuous"] = bool(inputs) and all(run(simplify=False, perturb=name) for name in inputs)
+        matrices = [name for name in names if degenerate(scope.get(name)) is not None]
+        result["vacuous"] = bool(inputs) and all(run(simplify=False, perturb=name) for name in inputs) \
+            and all(run(simplify=False, perturb=name, change=degenerate) for name in matrices) \
+            and survives_alternatives()
     return result
