@@ -82,6 +82,7 @@ def multiply(v, w):
 def simplified(m):
     return m.applyfunc(sp.simplify)
 R = sp.Matrix([[sp.cos(t), -sp.sin(t)], [sp.sin(t), sp.cos(t)]])
+Q = sp.Matrix([[3, -4], [4, 3]]) / 5  # a rotation with rational entries (rank is quick to decide)
 """, namespace)
     return namespace
 
@@ -92,7 +93,7 @@ def test_an_identity_between_two_constructions_in_general_symbols_is_not_vacuous
     namespace = identities_namespace()
     for source in ("sp.expand((a_s.T * general * b_s)[0] - (general.T * a_s * b_s.T).trace()) == 0",
                    "multiply(z, conjugate(z)) == sp.Matrix([z.dot(z), 0])",
-                   "R.subs(t, sp.Rational(1, 3)).rank() == 2"):  # a full rank: R made singular fails it
+                   "Q.rank() == 2"):  # a full rank: Q made singular fails it
         rule = judge(source, namespace)
         assert rule["structural"] and not rule["vacuous"], (source, rule)
 
@@ -103,7 +104,7 @@ def test_a_construction_against_itself_stays_vacuous_under_the_formula_mutations
                    "simplified(R - R.subs(t, t)) == sp.zeros(2)",                   # a simplification wrapper
                    "simplified(R.subs(t, t)) == R",
                    "sp.expand(R * R.T - R * R.T) == sp.zeros(2)",                   # one product twice
-                   "R.rank() == R.T.rank()"):                                         # singular R: both
+                   "Q.rank() == Q.T.rank()"):                                         # singular Q: both
         rule = judge(source, namespace)
         assert rule["structural"] and rule["vacuous"], (source, rule)
 
