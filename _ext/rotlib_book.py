@@ -9,7 +9,8 @@ Each room is a Sphinx extension with one job (``setup`` below loads them; _confi
 - ``lighten.py``: the written pages post-processed when the build finishes (icons inlined, icon font subset,
   figures compressed, redirect page completed, search assets on the search page only; math rendered by
   static_math.py, stylesheets and scripts by page_assets.py);
-- ``stale_static.py``: incremental builds rewrite every page when a file of the book's ``_static/`` changed.
+- ``stale_static.py``: incremental builds rewrite every page when a file of the book's ``_static/`` changed;
+- ``table_widths.py``: the column widths a chapter gives a table (``{table}`` with ``:widths:``) reach the page.
 
 The book's other extensions (explorables.py, rotlib_api.py) are named in _config.yml themselves.
 """
@@ -23,7 +24,7 @@ from docutils import nodes
 
 # In this order: the handlers that two rooms connect to one event (doctree-resolved: downloads, printable) run in
 # it.
-ROOMS = ["downloads", "printable", "exercises", "lighten", "stale_static"]
+ROOMS = ["downloads", "printable", "exercises", "lighten", "stale_static", "table_widths"]
 
 
 def json_for_script(value) -> str:

@@ -323,3 +323,13 @@ def test_served_wheel_installs_and_imports(built_book, tmp_path):
                             cwd=tmp_path, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-2000:]
     assert result.stdout.strip().startswith(str(target)), result.stdout
+
+
+def test_a_table_keeps_the_column_widths_its_chapter_gives(built_book):
+    """Conventions' table gives ``:widths: 20 80`` (it is on the first screen: columns sized by their content
+    re-balance when the last rows are parsed, a layout shift); the page carries them, and a table without given
+    widths stays sized by its content (_ext/table_widths.py)."""
+    tables = re.findall(r"<table[^>]*>(.*?)</table>", page(built_book, "conventions"), re.S)
+    widths = [[float(w) for w in re.findall(r"<col style=\"width: ([\d.]+)%\"", table)] for table in tables]
+    assert widths[0] == [20, 80], widths
+    assert all(w == [] for w in widths[1:]), widths  # the libraries' table: no widths given, none written
