@@ -362,11 +362,20 @@ def batch(tmp_path_factory):
 @pytest.mark.slow  # a sandboxed batch or a notebook graded (make check leaves it out)
 @needs_sandbox
 def test_every_notebook_gets_a_record_and_the_exit_code_says_some_could_not_be_graded(batch):
+    from rotlib.grading.grade import NOT_GRADED
+
     records, done = batch["records"], batch["done"]
     assert done.returncode == 1, done.stderr[-2000:]
     assert len(batch["report"]["notebooks"]) == len(batch["names"])
-    assert ("could not be graded: mallory.ipynb, garbage.ipynb, missing.ipynb, evil\\x1b[31m\\nname.ipynb, "
-            "nested.ipynb") in done.stderr
+    not_graded = [r for r in batch["report"]["notebooks"] if r["status"] in NOT_GRADED]
+    assert f"{len(not_graded)} of {len(batch['names'])} notebooks could not be graded:" in done.stderr, \
+        done.stderr[-2000:]
+    lines = done.stderr.splitlines()
+    for name in ("mallory.ipynb", "garbage.ipynb", "missing.ipynb", "evil\\x1b[31m\\nname.ipynb", "nested.ipynb"):
+        record = next(r for r in not_graded if r["notebook"] == name)  # each named, escaped, with why
+        line = next((line for line in lines if line.startswith(f"  {name}: {record['status']}: ")), None)
+        assert line is not None and (record["notes"] + record["errors"])[0][:40] in line, (name, done.stderr[-2000:])
+    assert "refused unread: nested more than 32 levels deep" in done.stderr
     assert batch["report"]["isolation"] == "bubblewrap"
     assert {r["status"] for s, r in records.items() if s in ("mallory", "garbage", "missing")} == \
         {"not-a-file", "unreadable", "missing"}
@@ -939,6 +948,21 @@ def test_only_the_grader_can_say_the_sandbox_did_not_start():
     failed = sandbox.Outcome(1, b"", "bwrap: Can't mount tmpfs\x1b[2J\n", 0.1, False, "bubblewrap", "cgroup v1")
     run = parse_outcome(failed, 10)
     assert run["status"] == "sandbox-failure" and "Can't mount tmpfs\\x1b[2J\\n" in run["errors"][0]
+
+
+@needs_sandbox
+def test_a_run_killed_before_the_notebook_started_is_a_timeout_not_a_sandbox_failure():
+    """On a grading machine too busy to start the runner before the wall clock runs out, no code of the notebook
+    ran and the sandbox did start: the run is a timeout (graded again next time, never cached), not "the sandbox
+    could not start" (which would leave the notebook not graded and point the instructor at the sandbox)."""
+    from rotlib.grading.grade import parse_outcome
+
+    limits = sandbox.Limits(wall_seconds=1.5, cpu_seconds=30, memory_mb=512)
+    outcome = sandbox.run(["/bin/sleep", "60"], [], limits, {},
+                          sandbox=True, workdir="/tmp")  # a runner that never reaches its first byte in time
+    assert outcome.returncode is None and not outcome.report, outcome
+    run = parse_outcome(outcome, 1)
+    assert run["status"] == "timeout" and "before the notebook could start" in run["errors"][0], run
 
 
 def test_unsandboxed_grading_is_refused_as_root(tmp_path):

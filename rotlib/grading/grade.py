@@ -231,6 +231,13 @@ def parse_outcome(outcome: sandbox.Outcome, timeout: float) -> Record:
     # The runner's first byte on the report pipe, before any code of the notebook: without it the sandbox (or the
     # runner) never started, and what the run printed is bubblewrap's or the runner's, not the notebook's.
     started = outcome.report is not None and outcome.report[:1] == STARTED
+    if not started and outcome.returncode is None:
+        # killed at the wall clock before the runner's first byte: no code of the notebook had run, the grading
+        # machine was too busy to start it (not a sandbox fault, not the student's); a timeout is never cached
+        run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up) before the "
+                                             "notebook could start: the grading machine was overloaded; it is graded "
+                                             "again on the next run"])
+        return run
     if not started and outcome.report is not None:
         run.update(status="sandbox-failure", errors=[f"the sandbox could not start: {safe_text(outcome.output_tail, 300)}"])
         return run
@@ -759,9 +766,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     write_outputs(records, assignment, out, options)
     print_summary(records, sys.stdout)
-    failed = [r["notebook"] for r in records if r["status"] in NOT_GRADED]
+    failed = [r for r in records if r["status"] in NOT_GRADED]
     if failed:
-        print(f"{len(failed)} of {len(records)} notebooks could not be graded: {', '.join(failed[:10])}", file=sys.stderr)
+        print(f"{len(failed)} of {len(records)} notebooks could not be graded:", file=sys.stderr)
+        for record in failed[:20]:  # each with its reason: the instructor's terminal may be all that is kept
+            why = "; ".join(str(line) for line in record["notes"][:2] + record["errors"][:2]) or "no reason recorded"
+            print(f"  {record['notebook']}: {record['status']}: {safe_text(why, 300)}", file=sys.stderr)
     return 1 if failed else 0
 
 
