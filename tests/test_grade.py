@@ -916,6 +916,65 @@ def test_a_failed_write_of_the_answer_log_is_an_error_in_the_cell(tmp_path, monk
         bank_module.check("q-multiply", [1, 0, 0, 0])
 
 
+def test_a_run_whose_sandbox_did_not_start_is_tried_again(monkeypatch):
+    """bubblewrap can fail on a busy host (no namespace, memory or process left): no code of the notebook has run
+    then, so the run is tried again (twice) instead of leaving honest work not graded; its notes say so."""
+    import argparse
+
+    from rotlib.grading import grade as grader
+
+    calls = []
+
+    def flaky_run(failures):
+        def run(command, binds, limits, env, **options):
+            calls.append(1)
+            if len(calls) <= failures:
+                return sandbox.Outcome(1, b"", "bwrap: Creating new namespace failed: No space left on device", 0.1,
+                                       False, "bubblewrap", "cgroup v1")
+            return sandbox.Outcome(0, b"S" + json.dumps({"status": "ok", "errors": [], "log": []}).encode(), "",
+                                   1.0, False, "bubblewrap", "cgroup v1")
+        return run
+
+    monkeypatch.setattr(grader, "SANDBOX_RETRY_SECONDS", (0.0, 0.0))
+    data = nbformat.writes(assignment_notebook("test", list(POINTS), 5, {"student": "alice"})).encode()
+    options = argparse.Namespace(sandboxed=True, timeout=25.0, memory_mb=1024)
+    for failures, status, calls_made, note in (
+            (0, "ok", 1, None),
+            (1, "ok", 2, "the sandbox did not start once (bwrap: Creating new namespace failed: No space left on "
+                         "device); then it ran"),
+            (2, "ok", 3, "the sandbox did not start 2 times (bwrap: Creating new namespace failed"),
+            (5, "sandbox-failure", 3, "the sandbox did not start on any of 3 tries")):
+        calls.clear()
+        monkeypatch.setattr(grader.sandbox, "run", flaky_run(failures))
+        run = grader.run_until_the_sandbox_starts(data, 7919, options, declared=5)
+        assert (run["status"], len(calls)) == (status, calls_made), (failures, run)
+        assert (note is None and run["notes"] == []) or any(n.startswith(note) for n in run["notes"]), run
+
+
+def test_the_local_engine_runs_a_task_that_raised_again_as_dask_does(monkeypatch):
+    from rotlib.grading import grade as grader
+
+    tries = []
+
+    def failing_twice(job):
+        tries.append(job)
+        if len(tries) <= 2:
+            raise OSError("No space left on device")
+        return {"graded": job["n"]}
+
+    monkeypatch.setattr(grader, "grading_task", failing_twice)
+    engine = grader.LocalEngine(1)
+    try:
+        assert engine.submit("k", {"n": 7}).result() == {"graded": 7} and len(tries) == 3
+        tries.clear()
+        monkeypatch.setattr(grader, "grading_task", lambda job: tries.append(job) or 1 / 0)
+        with pytest.raises(ZeroDivisionError):
+            engine.submit("k", {"n": 8}).result()
+        assert len(tries) == grader.TASK_RETRIES + 1
+    finally:
+        engine.close()
+
+
 def test_no_command_line_or_environment_of_a_run_names_its_variant(monkeypatch):
     """What any local user of the grading machine can read in /proc (bubblewrap's command line, the
     launcher's, their environments) never holds the run's variant: it goes in through a memory file."""

@@ -223,6 +223,31 @@ def run_variant(data: bytes, variant: int, options: argparse.Namespace, declared
     return parse_outcome(outcome, options.timeout)
 
 
+SANDBOX_DID_NOT_START = "the sandbox could not start: "
+SANDBOX_RETRY_SECONDS = (2.0, 8.0)  # the waits before a run's second and third try when its sandbox did not start
+
+
+def run_until_the_sandbox_starts(data: bytes, variant: int, options: argparse.Namespace, declared: int) -> Record:
+    """run_variant, tried again (twice, after SANDBOX_RETRY_SECONDS) when its sandbox did not start: on a busy
+    host bubblewrap can fail for want of namespaces, memory or processes. No code of the notebook had run (the
+    runner's first byte tells), so a second try cannot change what the notebook earns, and a notebook cannot
+    ask for one. The run's notes say that it was tried again, and why."""
+    failures: list[str] = []
+    for wait in (*SANDBOX_RETRY_SECONDS, None):
+        run = run_variant(data, variant, options, declared=declared)
+        if run["status"] != "sandbox-failure" or wait is None:
+            break
+        failures.append(run["errors"][0].removeprefix(SANDBOX_DID_NOT_START) if run["errors"] else "no reason given")
+        time.sleep(wait)
+    if run["status"] == "sandbox-failure":
+        run["notes"] = [*run["notes"], f"the sandbox did not start on any of {len(failures) + 1} tries"]
+    elif failures:
+        tries = "once" if len(failures) == 1 else f"{len(failures)} times"
+        run["notes"] = [*run["notes"], f"the sandbox did not start {tries} ({safe_text(failures[0], 160)}); "
+                                       "then it ran"]
+    return run
+
+
 def parse_outcome(outcome: sandbox.Outcome, timeout: float) -> Record:
     """The run's report, trusted only after a normal exit, parsed defensively; answers: id -> plain answer."""
     notes = ["the memory limit was reached"] if outcome.memory_limit_hit else []
@@ -239,7 +264,7 @@ def parse_outcome(outcome: sandbox.Outcome, timeout: float) -> Record:
                                              "again on the next run"])
         return run
     if not started and outcome.report is not None:
-        run.update(status="sandbox-failure", errors=[f"the sandbox could not start: {safe_text(outcome.output_tail, 300)}"])
+        run.update(status="sandbox-failure", errors=[SANDBOX_DID_NOT_START + safe_text(outcome.output_tail, 300)])
         return run
     if outcome.returncode is None:
         run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up)"])
@@ -346,7 +371,7 @@ def collect(name: str, student: str, data: bytes | None, problem: str | None, ta
                 judge(record["runs"]["variant"], i, task["variant"])[0] for i in task["points"]):
             record["notes"].append("the second run was skipped: no answer of the first run was right")
             break
-        run = run_variant(data, task[role], options, declared=task["variant"])
+        run = run_until_the_sandbox_starts(data, task[role], options, declared=task["variant"])
         record["runs"][role] = run
         record["seconds"] = round(record["seconds"] + run["seconds"], 2)
         record["cpu_seconds"] = None if run["cpu_seconds"] is None or record["cpu_seconds"] is None else \
@@ -549,6 +574,19 @@ class SchedulerUnreachable(Exception):
     pass
 
 
+TASK_RETRIES = 2  # a grading task that raised (a full disk, a defect) is run again, locally as on Dask
+
+
+def retried_task(job: Record) -> Record:
+    """grading_task, run again up to TASK_RETRIES times when it raised: what Dask's ``retries`` does on a worker."""
+    for _ in range(TASK_RETRIES):
+        try:
+            return grading_task(job)
+        except Exception:
+            continue
+    return grading_task(job)  # the last try: what it raises is the task's error
+
+
 class LocalEngine:
     """The notebooks graded here, ``jobs`` at a time (threads: each notebook's runs are processes anyway)."""
 
@@ -556,7 +594,7 @@ class LocalEngine:
         self.pool = ThreadPoolExecutor(max_workers=jobs)
 
     def submit(self, key: str, job: Record) -> Future[Record]:
-        return self.pool.submit(grading_task, job)
+        return self.pool.submit(retried_task, job)
 
     def as_completed(self, futures: list[Any]) -> Any:
         return as_completed(futures)
@@ -572,8 +610,6 @@ class DaskEngine:
     the secret) and builds its own rotlib copy. A task whose worker dies is run again elsewhere by the
     scheduler; ``retries`` covers a task that raised on a worker (its disk, its sandbox)."""
 
-    RETRIES = 2
-
     def __init__(self, address: str) -> None:
         from distributed import Client  # only with --scheduler: local grading does not import dask
 
@@ -584,7 +620,7 @@ class DaskEngine:
                                        f"{type(error).__name__}: {safe_text(str(error), 300)}") from None
 
     def submit(self, key: str, job: Record) -> Any:
-        return self.client.submit(grading_task, job, key=key, pure=False, retries=self.RETRIES)
+        return self.client.submit(grading_task, job, key=key, pure=False, retries=TASK_RETRIES)
 
     def as_completed(self, futures: list[Any]) -> Any:
         from distributed import as_completed as dask_completed
