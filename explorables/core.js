@@ -321,7 +321,7 @@
         "aria-label": `${label}${unitName}, from ${fmt(min, decimals(min))} to ${fmt(max, decimals(max))}` });
       const message = el("span", { class: "rx-msg", id: `${ident}-msg`, "data-msg": key });
       const row = el("div", { class: "rx-slider" }, el("label", { for: ident, text: label }), range,
-        el("span", { class: "rx-number-wrap" }, number, unit ? el("span", { class: "rx-unit", text: unit }) : null), message);
+        el("span", { class: "rx-number-wrap" }, number, el("span", { class: "rx-unit", text: unit })), message);
       (parent || this.controlArea).append(row);
       const shown = (v) => String(Math.round(v * 1000) / 1000);
       const rangeText = `${fmt(min, decimals(min))} to ${fmt(max, decimals(max))}${unit === "°" ? "°" : ""}`;

@@ -73,11 +73,16 @@ LABELS_OUTSIDE_JS = """b => [...b.querySelectorAll('svg text')].map(t => {
 
 @pytest.mark.parametrize("width", [375, 1280])
 @pytest.mark.parametrize("name", sorted(PAGES))
-def test_every_label_stays_inside_its_figure(browser_context, site_url, name, width):
+def test_every_label_stays_inside_its_figure_and_the_number_boxes_line_up(browser_context, site_url, name, width):
     """No text of a figure is cut off at its edge (at 375 px the plots' axis labels, larger there, once stuck
-    out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset."""
+    out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset. And the
+    number boxes of the sliders stand in one column whatever their unit (poses' ° boxes sat 8 px right of its
+    m boxes at 1280 px, their sliders longer: each row sized its last column by its own unit)."""
     context, record = browser_context(viewport={"width": width, "height": 812 if width < 600 else 900}, reduced_motion="reduce")
     page, box = open_explorable(context, site_url, name)
+    lefts = box.evaluate("b => [...b.querySelectorAll('.rx-slider .rx-number')].filter(n => n.getClientRects().length)"
+                         ".map(n => n.getBoundingClientRect().left)")
+    assert lefts and max(lefts) - min(lefts) <= 1, f"{name} at {width} px: number boxes not in one column: {lefts}"
     found = {"the default state": box.evaluate(LABELS_OUTSIDE_JS)}
     for preset in box.locator(".rx-preset").all():
         preset.click()
