@@ -75,16 +75,10 @@ def run_id() -> str:
 
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected what will not run
 def pytest_collection_modifyitems(session, config, items):
-    """Files whose tests need no site first (they run while the book builds; the slow ones, the graded batches,
-    before the rest of them), then the others, each file's site-free tests first; and the shared build started
-    at once if any test that will run needs the site (make check starts none). xdist's loadfile hands out
-    files in the order of their first test: a file with one site-free test among many site tests, sent early,
-    had its worker wait for the build (test_browser.py and test_reading.py, 80 s each)."""
+    """Tests that need no site first (they run while the book builds), then the rest; and the shared build
+    started at once if any test that will run needs the site (make check starts none)."""
     needs_site = [bool(SITE_FIXTURES & set(item.fixturenames)) for item in items]
-    files = [item.nodeid.split("::")[0] for item in items]
-    site_files = {file for file, needs in zip(files, needs_site) if needs}
-    slow_files = {file for file, item in zip(files, items) if item.get_closest_marker("slow") is not None}
-    order = sorted(range(len(items)), key=lambda i: (files[i] in site_files, files[i] not in slow_files, needs_site[i]))
+    order = sorted(range(len(items)), key=lambda i: needs_site[i])
     items[:] = [items[i] for i in order]
     if any(needs_site) and not os.environ.get("ROTLIB_TEST_SITE"):
         pdf = any("built_pdf" in item.fixturenames for item in items)
