@@ -256,18 +256,15 @@ def parse_outcome(outcome: sandbox.Outcome, timeout: float) -> Record:
     # The runner's first byte on the report pipe, before any code of the notebook: without it the sandbox (or the
     # runner) never started, and what the run printed is bubblewrap's or the runner's, not the notebook's.
     started = outcome.report is not None and outcome.report[:1] == STARTED
-    if not started and outcome.returncode is None:
-        # killed at the wall clock before the runner's first byte: no code of the notebook had run, the grading
+    if outcome.returncode is None:
+        # killed at the wall clock; before the runner's first byte no code of the notebook had run: the grading
         # machine was too busy to start it (not a sandbox fault, not the student's); a timeout is never cached
-        run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up) before the "
-                                             "notebook could start: the grading machine was overloaded; it is graded "
-                                             "again on the next run"])
+        unstarted = "" if started else (" before the notebook could start: the grading machine was overloaded; it "
+                                        "is graded again on the next run")
+        run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up){unstarted}"])
         return run
     if not started and outcome.report is not None:
         run.update(status="sandbox-failure", errors=[SANDBOX_DID_NOT_START + safe_text(outcome.output_tail, 300)])
-        return run
-    if outcome.returncode is None:
-        run.update(status="timeout", errors=[f"killed at the wall-clock limit ({timeout:g} s + start-up)"])
         return run
     report = None
     if outcome.returncode == 0 and outcome.report:
