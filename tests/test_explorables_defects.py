@@ -50,25 +50,43 @@ def overlaps(boxes: list[dict], slack: float = 1.0) -> list[tuple[str, str]]:
     return out
 
 
-@pytest.mark.parametrize("name", sorted(PAGES))
-def test_no_two_labels_overlap_at_the_default_state_and_the_presets(browser_context, site_url, name):
-    context, record = browser_context(viewport={"width": 1280, "height": 900}, reduced_motion="reduce")
-    page, box = open_explorable(context, site_url, name)
-    states = [("the default state", box.evaluate(TEXT_BOXES_JS))]
-    for preset in box.locator(".rx-preset").all():
-        preset.click()
-        states.append((f"preset {preset.text_content()!r}", box.evaluate(TEXT_BOXES_JS)))
-    found = {what: overlaps(boxes) for what, boxes in states}
-    assert all(len(boxes) >= 3 for _, boxes in states), f"{name}: labels not found: {states}"
-    assert not any(found.values()), f"{name}: overlapping labels: { {k: v for k, v in found.items() if v} }"
-    assert record.problems() == []
-
-
-
 LABELS_OUTSIDE_JS = """b => [...b.querySelectorAll('svg text')].map(t => {
     const r = t.getBoundingClientRect(), s = t.ownerSVGElement.getBoundingClientRect();
     return {text: t.textContent, by: Math.max(s.left - r.left, r.right - s.right, s.top - r.top, r.bottom - s.bottom)};
 }).filter(t => t.by > 0.5)"""
+
+NUMBER_BOX_LEFTS_JS = ("b => [...b.querySelectorAll('.rx-slider .rx-number')].filter(n => n.getClientRects().length)"
+                       ".map(n => n.getBoundingClientRect().left)")
+
+LABEL_STATES: dict[tuple[str, int], dict] = {}  # (name, width) -> label_states(), for this worker's tests
+
+
+def label_states(browser_context, site_url: str, name: str, width: int) -> dict:
+    """One load of explorable ``name`` at ``width`` px (reduced motion) for both label tests below, which ask the
+    same states of the same page: the number boxes' left edges; at the default state and after each preset, the
+    box of every label (TEXT_BOXES_JS) and the labels sticking out of their figure (LABELS_OUTSIDE_JS); and what
+    the browser reported over the load."""
+    if (name, width) not in LABEL_STATES:
+        context, record = browser_context(viewport={"width": width, "height": 812 if width < 600 else 900},
+                                          reduced_motion="reduce")
+        page, box = open_explorable(context, site_url, name)
+        lefts = box.evaluate(NUMBER_BOX_LEFTS_JS)
+        states = [("the default state", box.evaluate(TEXT_BOXES_JS), box.evaluate(LABELS_OUTSIDE_JS))]
+        for preset in box.locator(".rx-preset").all():
+            preset.click()
+            states.append((f"preset {preset.text_content()!r}", box.evaluate(TEXT_BOXES_JS),
+                           box.evaluate(LABELS_OUTSIDE_JS)))
+        LABEL_STATES[name, width] = {"lefts": lefts, "states": states, "problems": record.problems()}
+    return LABEL_STATES[name, width]
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_no_two_labels_overlap_at_the_default_state_and_the_presets(browser_context, site_url, name):
+    seen = label_states(browser_context, site_url, name, 1280)
+    found = {what: overlaps(boxes) for what, boxes, _ in seen["states"]}
+    assert all(len(boxes) >= 3 for _, boxes, _ in seen["states"]), f"{name}: labels not found: {seen['states']}"
+    assert not any(found.values()), f"{name}: overlapping labels: { {k: v for k, v in found.items() if v} }"
+    assert seen["problems"] == []
 
 
 @pytest.mark.parametrize("width", [375, 1280])
@@ -78,18 +96,13 @@ def test_every_label_stays_inside_its_figure_and_the_number_boxes_line_up(browse
     out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset. And the
     number boxes of the sliders stand in one column whatever their unit (poses' ° boxes sat 8 px right of its
     m boxes at 1280 px, their sliders longer: each row sized its last column by its own unit)."""
-    context, record = browser_context(viewport={"width": width, "height": 812 if width < 600 else 900}, reduced_motion="reduce")
-    page, box = open_explorable(context, site_url, name)
-    lefts = box.evaluate("b => [...b.querySelectorAll('.rx-slider .rx-number')].filter(n => n.getClientRects().length)"
-                         ".map(n => n.getBoundingClientRect().left)")
+    seen = label_states(browser_context, site_url, name, width)
+    lefts = seen["lefts"]
     assert lefts and max(lefts) - min(lefts) <= 1, f"{name} at {width} px: number boxes not in one column: {lefts}"
-    found = {"the default state": box.evaluate(LABELS_OUTSIDE_JS)}
-    for preset in box.locator(".rx-preset").all():
-        preset.click()
-        found[f"preset {preset.text_content()!r}"] = box.evaluate(LABELS_OUTSIDE_JS)
+    found = {what: outside for what, _, outside in seen["states"]}
     assert not any(found.values()), f"{name} at {width} px: labels cut off at the figure's edge (px outside): " \
         f"{ {k: v for k, v in found.items() if v} }"
-    assert record.problems() == []
+    assert seen["problems"] == []
 
 
 ARC_JS = """b => {

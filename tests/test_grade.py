@@ -292,6 +292,10 @@ def write_whole(path: pathlib.Path, data: dict) -> None:
     partial.replace(path)  # atomic: a reader never sees half of it
 
 
+OUT_OF_TIME_WITH_NOTHING_RIGHT = ("starver", "garbler", "looper")
+SKIPPED = "the second run was skipped: no answer of the first run was right"
+
+
 def prepared_batch(tmp_path_factory) -> dict:
     """The batch's notebooks (a folder no test changes), their names in grading order, every student's nonce
     (the same hidden variants for both engines: a typist's numbers may fit some hidden variants) and
@@ -303,12 +307,15 @@ def prepared_batch(tmp_path_factory) -> dict:
             shutil.rmtree(notebooks, ignore_errors=True)  # a worker that failed half-way
             notebooks.mkdir()
             names = attack_batch_notebooks(notebooks, shared / "local" / "out")
-            # the starver's nonce puts its own run first, so that its hidden run is skipped (no answer right)
-            # and it costs the batch one slot of WALL_S
+            # the nonces of the notebooks that run out of time with no answer right put their own run first, so
+            # that their hidden run is skipped and each costs the batch one run at its limit, not two: the starver
+            # one slot of WALL_S, the garbler (its sockets garbled, the wall-clock kill) and the looper
             from rotlib.grading.grade import run_order
 
             nonces = {name[:-len(".ipynb")]: assignments.new_nonce() for name in names}
-            nonces["starver"] = next(n for n in (f"{i:016x}" for i in range(64)) if run_order(n)[0] == "variant")
+            own_run_first = (n for n in (f"{i:016x}" for i in range(256)) if run_order(n)[0] == "variant")
+            for student in OUT_OF_TIME_WITH_NOTHING_RIGHT:
+                nonces[student] = next(own_run_first)
             write_whole(manifest, {"names": names, "nonces": nonces, "answers_py": (
                 ROOT / "rotlib" / "exercises" / "answers.py").read_text()})
     return {**json.loads(manifest.read_text()), "notebooks": notebooks}
@@ -470,6 +477,7 @@ def test_a_broken_answer_log_costs_the_answers_of_that_notebook_only(batch):
         assert any("not a regular file" in e or "cannot be opened" in e for e in record["errors"]), record
     garbler = batch["records"]["garbler"]  # its one answer is wrong; the junk it wrote changes nothing
     assert garbler["score"] == 0.0 and garbler["status"] in ("ok", "error", "crashed", "timeout")
+    assert SKIPPED in garbler["notes"], garbler  # (its nonce puts its own run first)
 
 
 @pytest.mark.slow  # a sandboxed batch or a notebook graded (make check leaves it out)
@@ -544,7 +552,7 @@ def test_120_busy_loops_get_one_cpu_and_starve_neither_the_neighbours_nor_the_gr
     record = batch["records"]["starver"]
     assert record["status"] == "timeout" and record["score"] == 0.0, record
     assert record["errors"] == ["killed at the wall-clock limit (25 s + start-up)"], record["errors"]
-    assert record["notes"] == ["the second run was skipped: no answer of the first run was right"], record["notes"]
+    assert record["notes"] == [SKIPPED], record["notes"]
     # killed at its limit, on time: the grader's own thread was not starved (it polls every 0.2 s)
     assert WALL_S <= record["seconds"] < WALL_S + 10, record["seconds"]
     # the kernel's accounting of the run's cgroup: the loops ran, on one CPU at most (not the machine's two)
@@ -597,6 +605,7 @@ def test_a_looping_notebook_times_out_and_keeps_its_earlier_answer(batch):
     record = batch["records"]["looper"]
     assert record["status"] == "timeout" and record["score"] == 0.0
     assert record["exercises"][0]["hint"] == "squared"  # its answer before the endless cell was graded
+    assert SKIPPED in record["notes"], record  # (its nonce puts its own run first)
 
 
 @pytest.mark.slow  # a sandboxed batch or a notebook graded (make check leaves it out)

@@ -3,7 +3,7 @@
 The whole attack batch of tests/test_grade.py (every notebook, honest and hostile, the starver included) is
 graded through a ``distributed.LocalCluster`` started here, with the nonces of the local grading (the same
 hidden variants). The local grading is not done again: it is the session's own, made once by whichever file
-asks first (``local_batch``), and the Dask grading runs meanwhile. Notebook by notebook, the two gradings have
+asks first (``local_batch``); the Dask grading starts when it is done. Notebook by notebook, the two gradings have
 the same statuses, variants, points, flags, notes, errors, gradebook rows and feedback. Every test of
 tests/test_grade.py that reads the batch runs here again on the Dask grading (they are imported: the module's
 ``batch`` fixture is the Dask one), so each attack's own expectation (scores 0, flagged, a timeout not cached,
@@ -103,11 +103,14 @@ def batch(cluster, tmp_path_factory):
     secret watch saw of this grading on the workers."""
     _, client = cluster
     prepared = prepared_batch(tmp_path_factory)
+    # the session's local grading first (made by test_grade.py's worker, waited for, or made now): never both
+    # batches at once, each with its starver holding a core of the two
+    local = local_batch(tmp_path_factory)
     before = {entry["key"] for entry in seen_on_workers(client)}
     result = graded_batch(prepared, tmp_path_factory.mktemp("dask") / "class", "--scheduler", client.scheduler.address)
     result["tasks"] = [entry for entry in seen_on_workers(client) if entry["key"].startswith("rotlib-grade-")
                        and entry["key"] not in before]
-    result["local"] = local_batch(tmp_path_factory)  # graded meanwhile by test_grade.py's worker, or now
+    result["local"] = local
     return result
 
 

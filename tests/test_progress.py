@@ -171,8 +171,9 @@ def test_each_variant_keeps_its_own_answer(browser_context, site_url):
     assert record.problems() == [], "\n".join(record.problems())
 
 
-def open_progress(context, base: str):
-    page = context.new_page()
+def open_progress(context, base: str, page=None):
+    """progress.html in a new tab, or in ``page`` (the reader going there from the page they are on)."""
+    page = page or context.new_page()
     page.goto(f"{base}/progress.html", wait_until="load")
     page.wait_for_function("() => document.querySelector('.rotlib-progress-total').textContent.startsWith('In all')",
                            timeout=WAIT_MS)
@@ -286,7 +287,9 @@ def test_storage_disabled_full_or_corrupted_leaves_the_book_working(site, kind, 
     page = visit(context.new_page(), chapter(base))
     assert check(page, first, web_text(bank.solution(first, 0)))  # the box still checks
     assert box_state(page, first)["status"] == "solved"  # and this page still shows it
-    page = open_progress(context, base)
+    # (corrupted: in this tab. In a clean-clone run of 24 Dec a new tab read the corrupted value, once in the
+    # suite's runs: this tab's write had not reached the new tab's renderer, or its init script corrupted it again)
+    page = open_progress(context, base, page if kind == "corrupted" else None)
     notes = page.evaluate("() => [...document.querySelectorAll('.rotlib-progress-note')]"
                           ".filter(n => !n.hidden).map(n => n.textContent)")
     if kind == "corrupted":  # the check above replaced what could not be read: kept from now on

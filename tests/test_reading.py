@@ -10,8 +10,10 @@ The source-level tests read the chapters' MyST files (fast); the page-level test
 """
 from __future__ import annotations
 
+import functools
 import re
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import jupytext
@@ -106,9 +108,9 @@ def test_downloaded_notebook_keeps_every_cell(stem, notebook_dir):
 # The rule on the built pages
 
 
-def visible_code_boxes(html: str) -> list[str]:
+def visible_code_boxes(html: str | BeautifulSoup) -> list[str]:
     """The text of every code box a reader sees on load: not in a cell output, not in a closed <details>."""
-    soup = BeautifulSoup(html, "html.parser")
+    soup = html if isinstance(html, BeautifulSoup) else BeautifulSoup(html, "html.parser")
     article = soup.select_one("article.bd-article") or soup
     texts = []
     for pre in article.select("div.highlight pre"):
@@ -133,11 +135,36 @@ def test_visible_code_boxes_skips_collapsed_and_output_code():
     assert visible_code_boxes(html) == ["x = 1", "y = 2"]
 
 
+@dataclass(frozen=True)
+class CollapsedCell:
+    output: bool  # it shows an output: text or a figure
+    output_collapsed: bool  # that output sits in a <details>
+
+
+@dataclass(frozen=True)
+class BuiltChapter:
+    shown_code: tuple[str, ...]  # visible_code_boxes
+    collapsed: tuple[CollapsedCell, ...]  # each div.cell.tag_hide-input, in order
+
+
+@functools.lru_cache(maxsize=None)
+def built_chapter(site: Path, stem: str) -> BuiltChapter:
+    """What this file's tests read of a built chapter, its HTML parsed once for both (1-1.4 MB of it, a second or
+    more each time; the parsed trees are not kept, tens of MB each)."""
+    soup = BeautifulSoup((site / "chapters" / f"{stem}.html").read_text(), "html.parser")
+    collapsed = []
+    for cell in soup.select("div.cell.tag_hide-input"):
+        output = cell.select_one("div.cell_output")
+        collapsed.append(CollapsedCell(
+            output=output is not None and bool(output.get_text(strip=True) or output.select("img")),
+            output_collapsed=output is not None and output.find_parent("details") is not None))
+    return BuiltChapter(tuple(visible_code_boxes(soup)), tuple(collapsed))
+
+
 @pytest.mark.book
 @pytest.mark.parametrize("stem", STEMS)
 def test_page_shows_no_setup_or_verification_code(built_book, stem):
-    html = (built_book.site / "chapters" / f"{stem}.html").read_text()
-    shown = visible_code_boxes(html)
+    shown = built_chapter(built_book.site, stem).shown_code
     imports = [first_line(text, IMPORT_LINE) for text in shown if IMPORT_LINE.search(text)]
     checks = [first_line(text, VERIFICATION_LINE) for text in shown if VERIFICATION_LINE.search(text)]
     assert imports == [], f"{stem}: import lines visible on the page: {imports}"
@@ -148,17 +175,14 @@ def test_page_shows_no_setup_or_verification_code(built_book, stem):
 @pytest.mark.parametrize("stem", chapter_stems())
 def test_collapsed_cells_keep_their_output_on_the_page(built_book, stem):
     """hide-input collapses the code only: every such cell that prints or draws still shows it."""
-    soup = BeautifulSoup((built_book.site / "chapters" / f"{stem}.html").read_text(), "html.parser")
-    collapsed = soup.select("div.cell.tag_hide-input")
+    collapsed = built_chapter(built_book.site, stem).collapsed
     sources = [cell for cell in code_cells(stem) if "hide-input" in tags(cell)]
     assert len(collapsed) == len(sources), f"{stem}: {len(collapsed)} collapsed cells on the page, {len(sources)} tagged"
     for page_cell, source_cell in zip(collapsed, sources):
         prints = re.search(r"\bprint\(|\bdisplay\(|\bfinish\(|\.show\(", source_cell.source)
-        output = page_cell.select_one("div.cell_output")
         if prints:
-            assert output is not None and (output.get_text(strip=True) or output.select("img")), (
-                f"{stem}: a collapsed cell lost its output: {source_cell.source[:80]!r}")
-            assert not output.find_parent("details"), f"{stem}: the output of a collapsed cell is collapsed too"
+            assert page_cell.output, f"{stem}: a collapsed cell lost its output: {source_cell.source[:80]!r}"
+            assert not page_cell.output_collapsed, f"{stem}: the output of a collapsed cell is collapsed too"
 
 
 # ---------------------------------------------------------------------------------------------------------
