@@ -47,18 +47,17 @@ $(NODE_STAMP): package.json package-lock.json
 
 # The whole suite, on TEST_WORKERS pytest-xdist workers (one file per worker at a time: a file's module
 # fixtures, such as the graded batch, are made once). The book and its PDF are built once, in the background,
-# while the tests that need no site run (tests/shared_build.py); files are handed out in the conftest's order
-# (--no-loadscope-reorder; xdist would order them by number of tests). Leaves _build/test-run.json (make test-stats).
+# while the tests that need no site run (tests/shared_build.py). Leaves _build/test-run.json (make test-stats).
 # The slowest tests are listed at the end (TEST_DURATIONS of them).
 TEST_WORKERS ?= 2
 TEST_DURATIONS ?= 30
 test: venv browser-deps node-deps
-	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder --durations=$(TEST_DURATIONS)
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile --durations=$(TEST_DURATIONS)
 
 # The fast tier for the edit-test loop: rotlib, the exercises and both checkers, the grader's units, typing.
 # No book build, no browser, no sandboxed batch (those are marked book, browser or slow).
 check: venv node-deps
-	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder -m "not book and not browser and not slow" -q
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile -m "not book and not browser and not slow" -q
 
 # Write the last green whole `make test` run's numbers into the README.
 test-stats: venv

@@ -73,37 +73,12 @@ def run_id() -> str:
     return os.environ.get("PYTEST_XDIST_TESTRUNUID") or os.environ.setdefault("ROTLIB_TEST_RUN", uuid.uuid4().hex)
 
 
-# The order xdist hands out files in (make test runs it with --no-loadscope-reorder: its own order is by number of
-# tests). First the graded batch of tests/test_grade.py (about 200 s, much of it spent waiting on its notebooks'
-# limits): it runs while the book builds. Then the other files that need no site, then those that need it, the
-# longest first so that the run does not end on a long one (the spans of tests/run_timeline.py in a quiet run).
-# The Dask batch grades the same notebooks: it comes after the longest site file, so that it normally starts
-# when the local batch is done (it waits for it: tests/test_grade_dask.py, two starvers at once would take both
-# cores).
-FIRST_FILES = ("tests/test_grade.py",)
-LONGEST_SITE_FILES = ("tests/test_browser.py", "tests/test_grade_dask.py", "tests/test_explorables.py",
-                      "tests/test_explorables_defects.py", "tests/test_explorables_phone.py", "tests/test_site_a11y.py",
-                      "tests/test_notebooks.py", "tests/test_progress.py", "tests/test_reading.py")
-
-
-def file_rank(file: str, site_files: set[str]) -> tuple[int, int]:
-    if file in FIRST_FILES:
-        return 0, FIRST_FILES.index(file)
-    if file in LONGEST_SITE_FILES:
-        return 2, LONGEST_SITE_FILES.index(file)
-    return (3, 0) if file in site_files else (1, 0)
-
-
 @pytest.hookimpl(trylast=True)  # after -m and -k have deselected what will not run
 def pytest_collection_modifyitems(session, config, items):
-    """Files in the order above, each file's site-free tests first; and the shared build started at once if any
-    test that will run needs the site (make check starts none). xdist's loadfile sends a file whole when its
-    worker is almost out of work: a file with one site-needing test among site-free ones counts as a site file
-    (sent early, its worker would wait for the build)."""
+    """Tests that need no site first (they run while the book builds), then the rest; and the shared build
+    started at once if any test that will run needs the site (make check starts none)."""
     needs_site = [bool(SITE_FIXTURES & set(item.fixturenames)) for item in items]
-    files = [item.nodeid.split("::")[0] for item in items]
-    site_files = {file for file, needs in zip(files, needs_site) if needs}
-    order = sorted(range(len(items)), key=lambda i: (file_rank(files[i], site_files), needs_site[i]))
+    order = sorted(range(len(items)), key=lambda i: needs_site[i])
     items[:] = [items[i] for i in order]
     if any(needs_site) and not os.environ.get("ROTLIB_TEST_SITE"):
         pdf = any("built_pdf" in item.fixturenames for item in items)
