@@ -171,9 +171,8 @@ def test_each_variant_keeps_its_own_answer(browser_context, site_url):
     assert record.problems() == [], "\n".join(record.problems())
 
 
-def open_progress(context, base: str, page=None):
-    """progress.html in a new tab, or in ``page`` (the reader going there from the page they are on)."""
-    page = page or context.new_page()
+def open_progress(context, base: str):
+    page = context.new_page()
     page.goto(f"{base}/progress.html", wait_until="load")
     page.wait_for_function("() => document.querySelector('.rotlib-progress-total').textContent.startsWith('In all')",
                            timeout=WAIT_MS)
@@ -268,9 +267,7 @@ FULL = """(() => { const real = Storage.prototype.setItem;
     Storage.prototype.setItem = function (key, value) {
         if (String(key).startsWith('rotlib-progress')) { throw new DOMException('quota', 'QuotaExceededError'); }
         return real.call(this, key, value); }; })();"""
-CORRUPTED = "try { if (!localStorage.getItem('test-seeded')) { localStorage.setItem('test-seeded', '1');" \
-            " localStorage.setItem('rotlib-progress', '{\"format\": \"rotlib-progress\", \"schema\": 1, \"exerc'); } }" \
-            " catch (e) {}"
+CORRUPTED = '{"format": "rotlib-progress", "schema": 1, "exerc'  # stored once, by the test, in the page
 
 
 @pytest.mark.parametrize("kind, script, note", [
@@ -283,13 +280,20 @@ def test_storage_disabled_full_or_corrupted_leaves_the_book_working(site, kind, 
     bank = exercise_bank()
     first = bank.for_chapter(CHAPTER)[0]
     context, record = make()
-    context.add_init_script(script)
-    page = visit(context.new_page(), chapter(base))
+    if kind == "corrupted":
+        # stored from the page, then read by the page loaded again (an init script that stored it on its first
+        # run only, marked so in the storage, was seen to store it again on a later page: twice in 4 clean-clone
+        # runs of 24 Dec, file:// only)
+        page = visit(context.new_page(), chapter(base))
+        page.evaluate("([key, text]) => localStorage.setItem(key, text)", [KEY, script])
+        page = visit(page, chapter(base))
+        assert page.evaluate("(key) => localStorage.getItem(key)", KEY) == script
+    else:
+        context.add_init_script(script)
+        page = visit(context.new_page(), chapter(base))
     assert check(page, first, web_text(bank.solution(first, 0)))  # the box still checks
     assert box_state(page, first)["status"] == "solved"  # and this page still shows it
-    # (corrupted: in this tab. In a clean-clone run of 24 Dec a new tab read the corrupted value, once in the
-    # suite's runs: this tab's write had not reached the new tab's renderer, or its init script corrupted it again)
-    page = open_progress(context, base, page if kind == "corrupted" else None)
+    page = open_progress(context, base)
     notes = page.evaluate("() => [...document.querySelectorAll('.rotlib-progress-note')]"
                           ".filter(n => !n.hidden).map(n => n.textContent)")
     if kind == "corrupted":  # the check above replaced what could not be read: kept from now on
