@@ -3,7 +3,8 @@
 Each exercise shows the statement and solution of each precomputed variant (parsed as MyST) and an answer box
 that ``_static/rotlib-exercises.js`` checks in the browser with ``RotlibChecker``. The variants' ``web_spec``
 (with the reference answer) is not in the page: the build writes it to ``_static/rotlib-answers/<page>.js``,
-which the first Check loads. The printable build (printable.py) keeps the first variant's statement only.
+which the first Check loads; the variants after the first wait inert in a ``<template>`` (LATER_VARIANT). The
+printable build (printable.py) keeps the first variant's statement only.
 """
 from __future__ import annotations
 
@@ -19,6 +20,13 @@ from printable import INTERACTIVE, OTHER_VARIANT, SOLUTION, printing
 from rotlib_book import json_for_script, raw_html, source_version
 
 LOGGER = logging.getLogger(__name__)
+
+# The variants after the first are written inside <template class="rotlib-later-variant">: parsed but inert (no
+# style, no layout, not in the accessibility tree, as their display: none made them before) until
+# _static/rotlib-exercises.js puts them in the page, at the first "New variant" or kept answer of that exercise.
+# They were two fifths of a chapter's elements, and every reader's phone styled them (and axe-core read them)
+# at every load.
+LATER_VARIANT = "rotlib-later-variant"
 
 SELF_ASSESSMENT_NOTE = (
     "These exercises are for self-assessment: your answer is checked in your browser, nothing is sent "
@@ -87,6 +95,7 @@ class RotlibExercises(SphinxDirective):
         if not printing():
             box += title
         for index, seed in enumerate(seeds):
+            later = bool(index) and not printing()
             variant = nodes.container(classes=["rotlib-variant"] + ([OTHER_VARIANT, "rotlib-hidden"] if index else []))
             spec = nodes.container(classes=[INTERACTIVE])  # the reference answer loads on demand: not printed
             spec += raw_html(f'<div class="rotlib-variant-data" data-seed="{int(seed)}" hidden></div>')
@@ -107,7 +116,11 @@ class RotlibExercises(SphinxDirective):
             solution += self.parse_text_to_nodes(bank.solution_text(exercise_id, seed))
             solution += raw_html("</div></details>")
             variant += solution
+            if later:  # inert until "New variant" (or a kept answer) asks for it: see LATER_VARIANT
+                box += raw_html(f'<template class="{LATER_VARIANT}">')
             box += variant
+            if later:
+                box += raw_html("</template>")
         answer = nodes.container(classes=[INTERACTIVE])
         answer += raw_html(answer_box_html(exercise_id, randomized=len(seeds) > 1,
                                            input_format=str(bank.web_spec(exercise_id, seeds[0]).get("format", "")),

@@ -10,8 +10,19 @@
 (function () {
   "use strict";
 
+  /* Every variant of the exercise, in order. The variants after the first wait inert in a <template> (no style,
+   * no layout: _ext/exercises.py, LATER_VARIANT) until the first call here puts them in the page, hidden. */
   function variantsOf(exercise) {
+    exercise.querySelectorAll("template.rotlib-later-variant").forEach(function (later) {
+      later.replaceWith(document.importNode(later.content, true));
+    });
     return Array.prototype.slice.call(exercise.querySelectorAll(".rotlib-variant"));
+  }
+
+  /* The seed of the variant shown (the first one until another is asked for: no variant is put in the page). */
+  function seedShown(exercise) {
+    var index = Number(exercise.getAttribute("data-variant-index") || "0");
+    return seedOf(index ? currentVariant(exercise) : exercise.querySelector(".rotlib-variant"));
   }
 
   function currentVariant(exercise) {
@@ -66,7 +77,7 @@
 
   function announce(exercise, name, detail) {
     detail.exercise = exercise.querySelector(".rotlib-answer-form").getAttribute("data-exercise");
-    detail.seed = seedOf(currentVariant(exercise));
+    detail.seed = seedShown(exercise);
     exercise.dispatchEvent(new CustomEvent(name, {bubbles: true, detail: detail}));
   }
 
@@ -129,8 +140,10 @@
    * (correct: true, false, or null for none). No answer data is loaded. */
   function restore(exercise, seed, answer, correct, feedback) {
     var form = exercise.querySelector(".rotlib-answer-form");
-    var index = variantsOf(exercise).map(seedOf).indexOf(Number(seed));
-    if (!form || index < 0) { return false; }
+    if (!form) { return false; }
+    var index = Number(seed) === seedShown(exercise) ? Number(exercise.getAttribute("data-variant-index") || "0")
+                                                     : variantsOf(exercise).map(seedOf).indexOf(Number(seed));
+    if (index < 0) { return false; }
     if (index !== Number(exercise.getAttribute("data-variant-index"))) {
       variantsOf(exercise).forEach(function (variant, i) { variant.classList.toggle("rotlib-hidden", i !== index); });
       exercise.setAttribute("data-variant-index", String(index));
@@ -141,7 +154,7 @@
     return true;
   }
 
-  window.rotlibExercises = {restore: restore};
+  window.rotlibExercises = {restore: restore, seedShown: seedShown, variants: variantsOf};
 
   function wire(exercise) {
     var form = exercise.querySelector(".rotlib-answer-form");

@@ -286,8 +286,7 @@
       var input = event.target;
       if (!input.classList || !input.classList.contains("rotlib-answer")) { return; }
       var form = input.closest(".rotlib-answer-form"), exercise = exerciseOf(input);
-      var variant = exercise.querySelectorAll(".rotlib-variant")[Number(exercise.getAttribute("data-variant-index") || 0)];
-      var seed = Number(variant.querySelector(".rotlib-variant-data").getAttribute("data-seed"));
+      var seed = window.rotlibExercises.seedShown(exercise);
       var entry = entryFor(form.getAttribute("data-exercise"));
       entry.current = seed;
       var kept = entry.variants[String(seed)];

@@ -189,9 +189,19 @@ def test_new_variant_switches_statement_and_answer(browser_context, site_url):
     box = page.locator(f"#exercise-{exercise_id}")
     visible = box.locator(".rotlib-variant:not(.rotlib-hidden)")
     assert visible.count() == 1
+    # the other variants wait inert (a <template>: not styled, not laid out, not in the accessibility tree) until
+    # asked for; so does every exercise's of the page
+    seeds = bank.variants(exercise_id)
+    assert (box.locator(".rotlib-variant").count(), box.locator("template.rotlib-later-variant").count()) == \
+        (1, len(seeds) - 1)
+    assert page.locator(".rotlib-variant").count() == page.locator(".rotlib-exercise").count()
     first_statement = visible.inner_text()
     box.locator(".rotlib-new-variant").click()
     assert visible.count() == 1
+    assert (box.locator(".rotlib-variant").count(), box.locator("template.rotlib-later-variant").count()) == \
+        (len(seeds), 0)
+    assert box.locator(".rotlib-variant-data").evaluate_all("ds => ds.map(d => Number(d.dataset.seed))") == \
+        [int(seed) for seed in seeds]  # in their order
     seed = int(visible.locator(".rotlib-variant-data").get_attribute("data-seed"))
     assert seed == bank.variants(exercise_id)[1]
     second = bank.solution(exercise_id, seed)

@@ -42,7 +42,12 @@ HEIGHT = 812
 SHRINK_LIMIT = 0.85
 
 # Every variant shown and every <details> opened, then (after the layout this causes) every formula measured.
+# (The variants after an exercise's first wait in a <template> until the page's script puts them in: it is
+# asked for them here as "New variant" asks, _static/rotlib-exercises.js.)
+PUT_IN_EVERY_VARIANT_JS = """document.querySelectorAll('.rotlib-exercise').forEach(e => window.rotlibExercises
+  && window.rotlibExercises.variants(e));"""
 OPEN_EVERYTHING_JS = """() => {
+  """ + PUT_IN_EVERY_VARIANT_JS + """
   document.querySelectorAll('.rotlib-hidden').forEach(e => e.classList.remove('rotlib-hidden'));
   document.querySelectorAll('details').forEach(d => { d.open = true; });
 }"""

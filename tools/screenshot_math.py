@@ -20,6 +20,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "tools"), str(ROOT / "tests")]
 from page_survey import DARK_STORAGE, LIGHT_STORAGE, PHONE  # noqa: E402
+from measure_math import PUT_IN_EVERY_VARIANT_JS  # noqa: E402
 from site_browser import after_layout, browser_on_site, wait_for_math  # noqa: E402
 
 # page name (of the PNG) -> (the page in the site, a text of the block that holds the formula (prose, outside
@@ -36,6 +37,7 @@ PALETTE = 64  # colours of the stored PNG (anti-aliased text on one background n
 # The innermost paragraph or list item whose own text (formulas left out) holds the anchor's (its $...$ left
 # out); in a solution, the <details> is opened (and the variant shown) first.
 FIND_JS = """([anchor, solution]) => {
+    """ + PUT_IN_EVERY_VARIANT_JS + """
     const prose = el => [...el.childNodes].map(n => n.nodeType === Node.TEXT_NODE ? n.data
         : n.nodeType === Node.ELEMENT_NODE && !n.matches('mjx-container, .math, script') ? prose(n) : ' ').join('');
     const wanted = anchor.replace(/\\$[^$]*\\$/g, ' ').replace(/\\s+/g, ' ').trim();
