@@ -342,23 +342,76 @@ def graded_batch(prepared: dict, folder: pathlib.Path, *engine: str) -> dict:
             "feedback": feedback}
 
 
-def local_batch(tmp_path_factory) -> dict:
-    """The batch graded locally (--jobs 2), once per session; the folder's out/ may change afterwards (a test
-    re-grades there), ``feedback`` and the records are the batch's own."""
-    prepared = prepared_batch(tmp_path_factory)
-    shared = session_folder(tmp_path_factory)
-    saved = shared / "local.json"
-    with locked(shared / ".local.lock"):
-        if not saved.is_file():
-            shutil.rmtree(shared / "local", ignore_errors=True)
-            result = graded_batch(prepared, shared / "local", "--jobs", "2")
-            done = result["done"]
-            write_whole(saved, {**result, "folder": str(result["folder"]), "answers_py": prepared["answers_py"],
-                                "done": {"returncode": done.returncode, "stdout": done.stdout, "stderr": done.stderr}})
-    data = json.loads(saved.read_text())
+# The Dask grading starts this long after the local one: after the local starver's run (graded first, one slot of
+# WALL_S), so that the two starvers never hold both cores at once; the rest of the two gradings overlap (most of
+# a batch's time is spent waiting on the limits of the garbler, the looper and the slowpoke).
+DASK_AFTER_S = WALL_S + 5
+
+
+def saved_batch(result: dict) -> dict:
+    """A graded batch as JSON (graded_batch's result: its folder a path, ``done`` a CompletedProcess)."""
+    done = result["done"]
+    return {**result, "folder": str(result["folder"]), "answers_py": result["answers_py"].decode(),
+            "done": {"returncode": done.returncode, "stdout": done.stdout, "stderr": done.stderr}}
+
+
+def loaded_batch(path: pathlib.Path) -> dict:
+    data = json.loads(path.read_text())
+    if "error" in data:
+        raise AssertionError(f"the session's grading ({path.name}) failed:\n{data['error']}")
     done = subprocess.CompletedProcess("rotlib.grade", data["done"]["returncode"], data["done"]["stdout"],
                                        data["done"]["stderr"])
     return {**data, "folder": pathlib.Path(data["folder"]), "done": done, "answers_py": data["answers_py"].encode()}
+
+
+def session_batches(tmp_path_factory) -> pathlib.Path:
+    """Both gradings of the batch, made once per session by whichever worker asks first, side by side: the local
+    one (--jobs 2, in a thread) and, where Dask is installed, the one through a Dask cluster of its own
+    (tests/test_grade_dask.py), DASK_AFTER_S later. Each is saved as JSON in the session's shared folder (returned);
+    a worker that asks while another makes them waits for them. A grading that failed is saved as its error."""
+    import importlib.util
+    import threading
+    import traceback
+
+    prepared = prepared_batch(tmp_path_factory)
+    shared = session_folder(tmp_path_factory)
+    with locked(shared / ".batches.lock"):
+        def make(name: str, grading) -> None:
+            try:
+                data = saved_batch(grading())
+            except Exception:  # noqa: BLE001 - the tests that read this grading say what went wrong
+                data = {"error": traceback.format_exc()}
+            write_whole(shared / f"{name}.json", data)
+
+        local = None
+        if not (shared / "local.json").is_file():
+            shutil.rmtree(shared / "local", ignore_errors=True)
+            local = threading.Thread(target=make, args=("local", lambda: graded_batch(prepared, shared / "local",
+                                                                                       "--jobs", "2")))
+            local.start()
+        try:
+            if importlib.util.find_spec("distributed") and not (shared / "dask.json").is_file():
+                if local is not None:
+                    local.join(DASK_AFTER_S)
+                from test_grade_dask import graded_through_dask
+
+                shutil.rmtree(shared / "dask", ignore_errors=True)
+                make("dask", lambda: graded_through_dask(prepared, shared / "dask"))
+        finally:
+            if local is not None:
+                local.join()
+    return shared
+
+
+def local_batch(tmp_path_factory) -> dict:
+    """The batch graded locally (--jobs 2), once per session (session_batches); the folder's out/ may change
+    afterwards (a test re-grades there), ``feedback`` and the records are the batch's own."""
+    return loaded_batch(session_batches(tmp_path_factory) / "local.json")
+
+
+def dask_batch(tmp_path_factory) -> dict:
+    """The batch graded through Dask (tests/test_grade_dask.py), once per session (session_batches)."""
+    return loaded_batch(session_batches(tmp_path_factory) / "dask.json")
 
 
 @pytest.fixture(scope="module")

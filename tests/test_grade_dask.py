@@ -1,9 +1,10 @@
 """The grader with ``--scheduler``: a Dask cluster on the loopback (two worker processes) grades like the local grader.
 
 The whole attack batch of tests/test_grade.py (every notebook, honest and hostile, the starver included) is
-graded through a ``distributed.LocalCluster`` started here, with the nonces of the local grading (the same
-hidden variants). The local grading is not done again: it is the session's own, made once by whichever file
-asks first (``local_batch``); the Dask grading starts when it is done. Notebook by notebook, the two gradings have
+graded through a ``distributed.LocalCluster`` of its own (``graded_through_dask``), with the nonces of the local
+grading (the same hidden variants). Both gradings are the session's, made once by whichever file asks first
+(test_grade.session_batches), side by side: the Dask one starts when the local starver's run is over, and the
+two overlap in their waits on the limits. Notebook by notebook, the two gradings have
 the same statuses, variants, points, flags, notes, errors, gradebook rows and feedback. Every test of
 tests/test_grade.py that reads the batch runs here again on the Dask grading (they are imported: the module's
 ``batch`` fixture is the Dask one), so each attack's own expectation (scores 0, flagged, a timeout not cached,
@@ -29,8 +30,8 @@ distributed = pytest.importorskip("distributed")
 cloudpickle = pytest.importorskip("cloudpickle")
 
 import test_grade  # noqa: E402
-from test_grade import (ASSIGNMENT_FILE, LIMITS, SECRET, grade, graded_batch, local_batch, needs_sandbox,  # noqa: E402
-                        prepared_batch)
+from test_grade import (ASSIGNMENT_FILE, LIMITS, SECRET, dask_batch, grade, graded_batch, local_batch,  # noqa: E402
+                        needs_sandbox, prepared_batch)
 
 pytestmark = [pytest.mark.slow, needs_sandbox]
 
@@ -78,12 +79,18 @@ class SecretWatch(distributed.WorkerPlugin):
 cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers need not import this file
 
 
-@pytest.fixture(scope="module")
-def cluster():
+def new_cluster():
+    """A Dask cluster on the loopback, two worker processes, the secret watch on each: (cluster, client)."""
     cluster = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
                                        dashboard_address=None)
     client = distributed.Client(cluster)
     client.register_plugin(SecretWatch(SECRET))
+    return cluster, client
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    cluster, client = new_cluster()
     try:
         yield cluster, client
     finally:
@@ -96,20 +103,26 @@ def seen_on_workers(client) -> list[dict]:
     return [entry for entries in found.values() for entry in entries]
 
 
+def graded_through_dask(prepared: dict, folder) -> dict:
+    """The prepared batch graded in ``folder`` through a cluster of its own (test_grade.session_batches makes it,
+    beside the local grading), with ``tasks``: what the secret watch saw of it on the workers."""
+    cluster, client = new_cluster()
+    try:
+        result = graded_batch(prepared, folder, "--scheduler", client.scheduler.address)
+        result["tasks"] = [entry for entry in seen_on_workers(client) if entry["key"].startswith("rotlib-grade-")]
+    finally:
+        client.close()
+        cluster.close()
+    return result
+
+
 @pytest.fixture(scope="module")
-def batch(cluster, tmp_path_factory):
-    """The attack batch graded through the cluster (named ``batch``: the tests imported from test_grade.py read
-    it), with ``local``: the session's local grading of the same notebooks and nonces, and ``tasks``: what the
-    secret watch saw of this grading on the workers."""
-    _, client = cluster
-    prepared = prepared_batch(tmp_path_factory)
-    # the session's local grading first (made by test_grade.py's worker, waited for, or made now): never both
-    # batches at once, each with its starver holding a core of the two
+def batch(tmp_path_factory):
+    """The attack batch graded through Dask (named ``batch``: the tests imported from test_grade.py read it), with
+    ``local``: the session's local grading of the same notebooks and nonces, and ``tasks``: what the secret watch
+    saw of this grading on the workers. Both gradings are the session's own (test_grade.session_batches)."""
     local = local_batch(tmp_path_factory)
-    before = {entry["key"] for entry in seen_on_workers(client)}
-    result = graded_batch(prepared, tmp_path_factory.mktemp("dask") / "class", "--scheduler", client.scheduler.address)
-    result["tasks"] = [entry for entry in seen_on_workers(client) if entry["key"].startswith("rotlib-grade-")
-                       and entry["key"] not in before]
+    result = dask_batch(tmp_path_factory)
     result["local"] = local
     return result
 
