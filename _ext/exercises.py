@@ -24,8 +24,8 @@ LOGGER = logging.getLogger(__name__)
 # The variants after the first are written inside <template class="rotlib-later-variant">: parsed but inert (no
 # style, no layout, not in the accessibility tree, as their display: none made them before) until
 # _static/rotlib-exercises.js puts them in the page, at the first "New variant" or kept answer of that exercise.
-# They were two fifths of a chapter's elements, and every reader's phone styled them (and axe-core read them)
-# at every load.
+# Hidden in place they were a third of a chapter's elements (two fifths in Averaging, three fifths in Poses), which
+# every reader's browser styled (and axe-core read) at every load.
 LATER_VARIANT = "rotlib-later-variant"
 
 SELF_ASSESSMENT_NOTE = (
