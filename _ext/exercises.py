@@ -21,11 +21,13 @@ from rotlib_book import json_for_script, raw_html, source_version
 
 LOGGER = logging.getLogger(__name__)
 
-# The variants after the first are written inside <template class="rotlib-later-variant">: parsed but inert (no
-# style, no layout, not in the accessibility tree, as their display: none made them before) until
+# The variants after the first are written inside <template class="rotlib-later-variant">: parsed but inert (not in
+# the document, not in the accessibility tree, as their display: none kept them out of it before) until
 # _static/rotlib-exercises.js puts them in the page, at the first "New variant" or kept answer of that exercise.
 # Hidden in place they were a third of a chapter's elements (two fifths in Averaging, three fifths in Poses), which
-# every reader's browser styled (and axe-core read) at every load.
+# every script that walks the page went through (axe-core: a chapter's check took a third less time). The reader's
+# browser did not style or lay them out under display: none either: load, style and layout times are the same
+# (bench/bench_pages.py --compare-with, 25 Dec 2026).
 LATER_VARIANT = "rotlib-later-variant"
 
 SELF_ASSESSMENT_NOTE = (
