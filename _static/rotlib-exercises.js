@@ -19,16 +19,18 @@
     return Array.prototype.slice.call(exercise.querySelectorAll(".rotlib-variant"));
   }
 
+  function shownIndex(exercise) {
+    return Number(exercise.getAttribute("data-variant-index") || "0");
+  }
+
   /* The seed of the variant shown (the first one until another is asked for: no variant is put in the page). */
   function seedShown(exercise) {
-    var index = Number(exercise.getAttribute("data-variant-index") || "0");
-    return seedOf(index ? currentVariant(exercise) : exercise.querySelector(".rotlib-variant"));
+    return seedOf(shownIndex(exercise) ? currentVariant(exercise) : exercise.querySelector(".rotlib-variant"));
   }
 
   function currentVariant(exercise) {
     var variants = variantsOf(exercise);
-    var index = Number(exercise.getAttribute("data-variant-index") || "0");
-    return variants[index] || variants[0];
+    return variants[shownIndex(exercise)] || variants[0];
   }
 
   var loading = {};
@@ -141,10 +143,10 @@
   function restore(exercise, seed, answer, correct, feedback) {
     var form = exercise.querySelector(".rotlib-answer-form");
     if (!form) { return false; }
-    var index = Number(seed) === seedShown(exercise) ? Number(exercise.getAttribute("data-variant-index") || "0")
-                                                     : variantsOf(exercise).map(seedOf).indexOf(Number(seed));
+    var shown = shownIndex(exercise);
+    var index = Number(seed) === seedShown(exercise) ? shown : variantsOf(exercise).map(seedOf).indexOf(Number(seed));
     if (index < 0) { return false; }
-    if (index !== Number(exercise.getAttribute("data-variant-index"))) {
+    if (index !== shown) {
       variantsOf(exercise).forEach(function (variant, i) { variant.classList.toggle("rotlib-hidden", i !== index); });
       exercise.setAttribute("data-variant-index", String(index));
     }
@@ -171,7 +173,7 @@
     var next = form.querySelector(".rotlib-new-variant");
     if (next) {
       next.addEventListener("click", function () {
-        showVariant(exercise, Number(exercise.getAttribute("data-variant-index")) + 1);
+        showVariant(exercise, shownIndex(exercise) + 1);
       });
     }
   }

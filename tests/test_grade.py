@@ -11,6 +11,7 @@ import contextlib
 import csv
 import fcntl
 import hashlib
+import importlib.util
 import json
 import math
 import os
@@ -18,7 +19,9 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import threading
 import time
+import traceback
 import zlib
 
 import nbformat
@@ -369,10 +372,6 @@ def session_batches(tmp_path_factory) -> pathlib.Path:
     one (--jobs 2, in a thread) and, where Dask is installed, the one through a Dask cluster of its own
     (tests/test_grade_dask.py), DASK_AFTER_S later. Each is saved as JSON in the session's shared folder (returned);
     a worker that asks while another makes them waits for them. A grading that failed is saved as its error."""
-    import importlib.util
-    import threading
-    import traceback
-
     prepared = prepared_batch(tmp_path_factory)
     shared = session_folder(tmp_path_factory)
     with locked(shared / ".batches.lock"):
