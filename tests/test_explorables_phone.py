@@ -5,7 +5,7 @@ below and from above, as a reader scrolling down or back up meets it, the contro
 and not covered, and so is every figure it changes (they stay on the screen above the controls); a touch
 tap on every slider moves it, with the figures on the screen. Every control is a target of at least 24 x 24
 CSS px (WCAG 2.2, 2.5.8), a slider's thumb too (measured in the pixels of a screenshot). No two labels of a
-figure overlap at this size either.
+figure overlap at this size either. Last, on the same load, axe-core checks the mounted explorable.
 """
 from __future__ import annotations
 
@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 from test_explorables import PAGES, open_explorable, read_inputs
-from test_explorables_defects import TEXT_BOXES_JS, overlaps
-from page_survey import AXE_RUN, AXE_TAGS
+from test_explorables_defects import (AXE_SCREENS, MOUNTED_AXE, TEXT_BOXES_JS, axe_mounted,
+                                      check_axe_in_mounted_explorables, overlaps, theme_script)
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
-PHONE = {"width": 375, "height": 800}
+PHONE = AXE_SCREENS["phone-dark"][0]["viewport"]  # 375 x 800
 TARGET = 24
 
 CONTROLS_JS = """b => [...b.querySelectorAll('.rx-controls input, .rx-controls select, .rx-controls button')]
@@ -89,10 +89,12 @@ def thumb_size(page, slider) -> tuple[float, float]:
 
 
 @pytest.mark.parametrize("name", sorted(PAGES))
-def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(browser_context, site_url, name):
-    context, record = browser_context(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True,
-                                      color_scheme="dark", reduced_motion="reduce")
-    context.add_init_script("try { localStorage.setItem('theme', 'dark'); localStorage.setItem('mode', 'dark'); } catch (e) {}")
+def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(browser_context, site_url, axe_source,
+                                                                         name):
+    """(Its load then ends with the phone's axe test, below: the same screen, AXE_SCREENS["phone-dark"].)"""
+    options, theme = AXE_SCREENS["phone-dark"]
+    context, record = browser_context(**options, reduced_motion="reduce")
+    context.add_init_script(theme_script(theme))
     page, box = open_explorable(context, site_url, name)
     handle = box.element_handle()
     controls = box.evaluate(CONTROLS_JS)
@@ -132,27 +134,9 @@ def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(brows
     assert found == [], f"{name}: labels overlap at 375 px: {found}"
     assert page.evaluate("() => document.documentElement.scrollWidth") <= PHONE["width"] + 1
     assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
+    MOUNTED_AXE["phone-dark", name] = axe_mounted(page, box, axe_source, record)
 
 
-@pytest.mark.parametrize("mode", ["phone-dark", "desk-light"])
-def test_axe_finds_no_wcag_violation_in_the_mounted_explorables(browser_context, site_url, axe_source, mode):
-    """The page-wide axe test runs before the explorables load (they wait until scrolled near): here each
-    one is mounted first, then axe checks it (its number boxes, messages, tables, figures)."""
-    options = (dict(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True, color_scheme="dark")
-               if mode == "phone-dark" else dict(viewport={"width": 1280, "height": 900}, color_scheme="light"))
-    theme = "dark" if mode == "phone-dark" else "light"
-    context, record = browser_context(**options)
-    context.add_init_script(f"try {{ localStorage.setItem('theme', '{theme}'); localStorage.setItem('mode', '{theme}'); }} catch (e) {{}}")
-    failures = {}
-    for name in sorted(PAGES):
-        page, box = open_explorable(context, site_url, name)
-        number = box.locator("input.rx-number").first  # with a message showing, too
-        number.fill("abc")
-        number.press("Enter")
-        page.add_script_tag(content=axe_source)
-        violations = page.evaluate(AXE_RUN.replace("axe.run(document", "axe.run(document.querySelector('.rotlib-explorable')"), AXE_TAGS)
-        if violations:
-            failures[name] = violations
-        page.close()
-    assert failures == {}, failures
-    assert record.problems() == []
+def test_axe_finds_no_wcag_violation_in_the_mounted_explorables_on_a_phone(browser_context, site_url, axe_source):
+    """At 375 px in dark mode, on the loads of the test above (its last step)."""
+    check_axe_in_mounted_explorables(browser_context, site_url, axe_source, "phone-dark")
