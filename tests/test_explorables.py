@@ -5,8 +5,8 @@ keyboard (arrow keys) and by pointer (a click on the track), every number box ty
 and preset and button used, the figure dragged and turned with the arrow keys; after each step the
 numbers the explorable shows are read back from the page and compared with rotlib's for the inputs shown
 in its number boxes. The SVG must really change (pixels) between two states; no console error, no request
-leaving the site. Also: with JavaScript off the static figure is there and the explorable is not; at
-375 px in dark mode nothing scrolls sideways, touch dragging works and the drawing keeps its contrast.
+leaving the site. Also: with JavaScript off the static figure is there and the explorable is not. (At 375 px in
+dark mode, touch dragging and the drawing's contrast: test_explorables_phone.py.)
 """
 from __future__ import annotations
 
@@ -25,7 +25,6 @@ pytestmark = [pytest.mark.book, pytest.mark.browser]
 PAGES = {"frame": "rotation_matrices", "euler": "euler_angles", "gimbal": "gimbal_lock", "complex": "complex_numbers",
          "product": "quaternions", "rodrigues": "axis_angle", "halfangle": "quaternion_rotation", "slerp": "interpolation",
          "poses": "poses", "gyro": "angular_velocity", "averaging": "averaging"}
-PHONE = {"width": 375, "height": 812}
 NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-−+]?\d+)?")  # 3.45e−5: gyro's small numbers
 rad = np.radians
 
@@ -371,57 +370,6 @@ def test_euler_twin_is_the_same_frame_and_the_slides_orders_differ(browser_conte
     assert shown["between"][0] > 20
     box.locator(".rx-preset", has_text="extrinsic").click()
     assert read_outputs(box)["between"] == [0.0] and "the same frame" in box.locator(".rx-live").get_attribute("data-sentence")
-
-
-@pytest.mark.parametrize("name", sorted(PAGES))
-def test_phone_dark_touch(browser_context, site_url, name):
-    """375 px, dark mode, touch: no sideways scrolling, a touch drag changes the drawing, lines and text keep
-    their contrast against the figure's background."""
-    context, record = browser_context(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True,
-                                      color_scheme="dark")
-    context.add_init_script("try { localStorage.setItem('theme', 'dark'); localStorage.setItem('mode', 'dark'); } catch (e) {}")
-    page, box = open_explorable(context, site_url, name)
-    assert page.evaluate("() => document.documentElement.dataset.theme") == "dark"
-    width = page.evaluate("() => document.documentElement.scrollWidth")
-    assert width <= PHONE["width"] + 1, f"{name}: page is {width}px wide at {PHONE['width']}px"
-    crowded = box.evaluate("b => [...b.querySelectorAll('.rx-table-wrap')].filter(w => w.scrollWidth > w.clientWidth + 1)"
-                           ".map(w => w.dataset.table)")
-    assert crowded == [], f"{name}: tables wider than the phone (they would scroll): {crowded}"
-    view = box.locator("svg.rx-view").first
-    view.scroll_into_view_if_needed()
-    before = screenshot(box)
-    bounds = view.bounding_box()
-    x, y = bounds["x"] + bounds["width"] * 0.6, bounds["y"] + bounds["height"] * 0.4
-    cdp = context.new_cdp_session(page)
-    cdp.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": x, "y": y}]})
-    for k in range(1, 9):
-        cdp.send("Input.dispatchTouchEvent", {"type": "touchMove", "touchPoints": [{"x": x + 6 * k, "y": y + 3 * k}]})
-    cdp.send("Input.dispatchTouchEvent", {"type": "touchEnd", "touchPoints": []})
-    after_layout(page)
-    assert changed_fraction(before, screenshot(box)) > 0.005, f"{name}: a touch drag did not change the drawing"
-    assert page.evaluate("() => document.documentElement.scrollWidth") <= PHONE["width"] + 1
-    contrast = box.evaluate(CONTRAST_JS)
-    assert contrast["lines"] and min(contrast["lines"]) >= 3, f"{name}: a line is hard to see in dark mode: {contrast}"
-    assert min(contrast["text"]) >= 4.5, f"{name}: text is hard to read in dark mode: {contrast}"
-    assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
-
-
-CONTRAST_JS = """b => {
-    const parse = css => (css.match(/[\\d.]+/g) || ['0', '0', '0']).slice(0, 3).map(Number);
-    const lum = ([r, g, bl]) => {
-        const f = c => { c /= 255; return c <= 0.03928 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4); };
-        return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(bl);
-    };
-    const ratio = (a, c) => { const [x, y] = [lum(a), lum(c)].sort((p, q) => q - p); return (x + 0.05) / (y + 0.05); };
-    const svg = b.querySelector('svg.rx-view');
-    const back = parse(getComputedStyle(svg).backgroundColor);
-    const lines = [...svg.querySelectorAll('line.rx-shaft, path:not(.rx-grid):not(.rx-behind)')]
-        .filter(e => getComputedStyle(e).opacity === '1')
-        .map(e => ratio(parse(getComputedStyle(e).stroke), back));
-    const panel = parse(getComputedStyle(b).backgroundColor);
-    const text = [...b.querySelectorAll('td, label, .rx-live, legend')].map(e => ratio(parse(getComputedStyle(e).color), panel));
-    return {lines, text};
-}"""
 
 
 def test_without_javascript_the_static_figure_stays(browser_context, site_url):

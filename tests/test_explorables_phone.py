@@ -5,7 +5,8 @@ below and from above, as a reader scrolling down or back up meets it, the contro
 and not covered, and so is every figure it changes (they stay on the screen above the controls); a touch
 tap on every slider moves it, with the figures on the screen. Every control is a target of at least 24 x 24
 CSS px (WCAG 2.2, 2.5.8), a slider's thumb too (measured in the pixels of a screenshot). No two labels of a
-figure overlap at this size either. Last, on the same load, axe-core checks the mounted explorable.
+figure overlap at this size either. Then, on the same load: no sideways scrolling, a touch drag changes the
+drawing, its lines and text keep their contrast in dark mode; and last, axe-core checks the mounted explorable.
 """
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ import io
 import numpy as np
 import pytest
 
-from test_explorables import PAGES, open_explorable, read_inputs
+from conftest import after_layout
+from test_explorables import PAGES, changed_fraction, open_explorable, read_inputs, screenshot
 from test_explorables_defects import (AXE_SCREENS, MOUNTED_AXE, TEXT_BOXES_JS, axe_mounted,
                                       check_axe_in_mounted_explorables, overlaps, theme_script)
 
@@ -134,9 +136,80 @@ def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(brows
     assert found == [], f"{name}: labels overlap at 375 px: {found}"
     assert page.evaluate("() => document.documentElement.scrollWidth") <= PHONE["width"] + 1
     assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
+    DARK_TOUCH[name] = dark_touch_seen(context, page, box, record)
     MOUNTED_AXE["phone-dark", name] = axe_mounted(page, box, axe_source, record)
 
 
 def test_axe_finds_no_wcag_violation_in_the_mounted_explorables_on_a_phone(browser_context, site_url, axe_source):
     """At 375 px in dark mode, on the loads of the test above (its last step)."""
     check_axe_in_mounted_explorables(browser_context, site_url, axe_source, "phone-dark")
+
+
+CONTRAST_JS = """b => {
+    const parse = css => (css.match(/[\\d.]+/g) || ['0', '0', '0']).slice(0, 3).map(Number);
+    const lum = ([r, g, bl]) => {
+        const f = c => { c /= 255; return c <= 0.03928 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4); };
+        return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(bl);
+    };
+    const ratio = (a, c) => { const [x, y] = [lum(a), lum(c)].sort((p, q) => q - p); return (x + 0.05) / (y + 0.05); };
+    const svg = b.querySelector('svg.rx-view');
+    const back = parse(getComputedStyle(svg).backgroundColor);
+    const lines = [...svg.querySelectorAll('line.rx-shaft, path:not(.rx-grid):not(.rx-behind)')]
+        .filter(e => getComputedStyle(e).opacity === '1')
+        .map(e => ratio(parse(getComputedStyle(e).stroke), back));
+    const panel = parse(getComputedStyle(b).backgroundColor);
+    const text = [...b.querySelectorAll('td, label, .rx-live, legend')].map(e => ratio(parse(getComputedStyle(e).color), panel));
+    return {lines, text};
+}"""
+
+DARK_TOUCH: dict[str, dict] = {}  # name -> dark_touch_seen() on the phone test's load, for this worker's tests
+CROWDED_TABLES_JS = ("b => [...b.querySelectorAll('.rx-table-wrap')].filter(w => w.scrollWidth > w.clientWidth + 1)"
+                     ".map(w => w.dataset.table)")
+
+
+def dark_touch_seen(context, page, box, record) -> dict:
+    """On a phone in dark mode: the theme, the page's width, the tables too wide for it, how much of the drawing
+    a touch drag on the figure changes (the fraction of its pixels), the page's width after, the contrast of the
+    drawing's lines and of the text; and what the browser reported."""
+    seen = {"theme": page.evaluate("() => document.documentElement.dataset.theme"),
+            "width": page.evaluate("() => document.documentElement.scrollWidth"),
+            "crowded": box.evaluate(CROWDED_TABLES_JS)}
+    view = box.locator("svg.rx-view").first
+    view.scroll_into_view_if_needed()
+    before = screenshot(box)
+    bounds = view.bounding_box()
+    x, y = bounds["x"] + bounds["width"] * 0.6, bounds["y"] + bounds["height"] * 0.4
+    cdp = context.new_cdp_session(page)
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchStart", "touchPoints": [{"x": x, "y": y}]})
+    for k in range(1, 9):
+        cdp.send("Input.dispatchTouchEvent", {"type": "touchMove", "touchPoints": [{"x": x + 6 * k, "y": y + 3 * k}]})
+    cdp.send("Input.dispatchTouchEvent", {"type": "touchEnd", "touchPoints": []})
+    after_layout(page)
+    seen["changed"] = changed_fraction(before, screenshot(box))
+    seen["width_after"] = page.evaluate("() => document.documentElement.scrollWidth")
+    seen["contrast"] = box.evaluate(CONTRAST_JS)
+    seen["problems"] = record.problems()
+    return seen
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_phone_dark_touch(browser_context, site_url, name):
+    """375 px, dark mode, touch: no sideways scrolling, a touch drag changes the drawing, lines and text keep
+    their contrast against the figure's background. Measured on the load of the phone test above (after its
+    taps); an explorable whose phone test did not reach its end in this worker is loaded for it."""
+    if name not in DARK_TOUCH:
+        options, theme = AXE_SCREENS["phone-dark"]
+        context, record = browser_context(**options, reduced_motion="reduce")
+        context.add_init_script(theme_script(theme))
+        page, box = open_explorable(context, site_url, name)
+        DARK_TOUCH[name] = dark_touch_seen(context, page, box, record)
+    seen = DARK_TOUCH[name]
+    assert seen["theme"] == "dark"
+    assert seen["width"] <= PHONE["width"] + 1, f"{name}: page is {seen['width']}px wide at {PHONE['width']}px"
+    assert seen["crowded"] == [], f"{name}: tables wider than the phone (they would scroll): {seen['crowded']}"
+    assert seen["changed"] > 0.005, f"{name}: a touch drag did not change the drawing"
+    assert seen["width_after"] <= PHONE["width"] + 1
+    contrast = seen["contrast"]
+    assert contrast["lines"] and min(contrast["lines"]) >= 3, f"{name}: a line is hard to see in dark mode: {contrast}"
+    assert min(contrast["text"]) >= 4.5, f"{name}: text is hard to read in dark mode: {contrast}"
+    assert seen["problems"] == [], f"{name}: " + "\n".join(seen["problems"])
