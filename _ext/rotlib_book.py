@@ -44,7 +44,31 @@ def source_version(*paths: Path) -> int:
     return int(hashlib.sha256(b"".join(Path(path).read_bytes() for path in paths)).hexdigest()[:8], 16)
 
 
+# Jupyter Book's extensions that do not say whether Sphinx may read documents in parallel (so Sphinx reads one at a
+# time, with a warning): sphinx_multitoc_numbering only replaces the numbering of sections, which Sphinx runs in the
+# main process after reading; sphinx_jupyterbook_latex does its work for LaTeX builders only.
+PARALLEL_SAFE_UNDECLARED = ["sphinx_multitoc_numbering", "sphinx_jupyterbook_latex"]
+
+
+def declare_parallel_safe(app) -> None:
+    for name in PARALLEL_SAFE_UNDECLARED:
+        extension = app.extensions.get(name)
+        if extension is not None and extension.parallel_read_safe is None:
+            extension.parallel_read_safe = True
+            extension.parallel_write_safe = True
+
+
+def merge_nothing(domain, docnames, otherdata) -> None:
+    """sphinx_proof's domain keeps nothing of its own to merge after a parallel read (its proofs are in
+    ``env.proof_list``, which sphinx_proof merges itself), yet lacks this method, which Sphinx calls."""
+
+
 def setup(app):
     for room in ROOMS:
         app.setup_extension(room)  # _ext/ is on the path (sys.path in _config.yml)
+    app.connect("builder-inited", declare_parallel_safe)
+    from sphinx_proof.domain import ProofDomain
+
+    if "merge_domaindata" not in vars(ProofDomain) and not ProofDomain.initial_data:
+        ProofDomain.merge_domaindata = merge_nothing
     return {"parallel_read_safe": True, "parallel_write_safe": True, "env_version": source_version(Path(__file__))}

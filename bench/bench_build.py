@@ -4,7 +4,9 @@ one chapter, on a throw-away copy of the project (the work tree is never touched
 Clean = `tools/build_book.py` into an empty output dir (every chapter executed, math rendered, notebooks,
 zip and wheel made). Rebuilds: after a prose edit of one chapter (Sphinx re-reads it, jupyter-cache reuses
 its outputs) and after a code edit (that chapter is executed again). Targets on this 2-core machine:
-clean <= 90 s, one-chapter rebuild <= 15 s.
+clean <= 90 s, one-chapter rebuild <= 15 s. Beside the clean build, in the same run, the reference: a clean build
+read by one Sphinx job (ROTLIB_BOOK_JOBS=1, as before tools/jupyter_book_jobs.py), with the ratio of the two
+times; the two builds must write the same files, byte for byte.
 
 Usage: python bench/bench_build.py [--chapter STEM] [--write docs/site_benchmarks.md]
 """
@@ -22,6 +24,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tools"))
+import build_book  # noqa: E402
 from conftest import copy_project  # noqa: E402
 
 TARGETS = {"clean": 90.0, "rebuild": 15.0}
@@ -55,9 +59,11 @@ def update_section(path: Path, heading: str, body: str) -> None:
     path.write_text(text.rstrip() + "\n")
 
 
-def timed_build(project: Path) -> float:
+def timed_build(project: Path, jobs: int | None = None) -> float:
+    env = {**os.environ, **({"ROTLIB_BOOK_JOBS": str(jobs)} if jobs else {})}
     start = time.perf_counter()
-    result = subprocess.run([sys.executable, "tools/build_book.py"], cwd=project, capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "tools/build_book.py"], cwd=project, capture_output=True, text=True,
+                            env=env)
     elapsed = time.perf_counter() - start
     if result.returncode != 0:
         raise SystemExit(f"build failed in {project}:\n{(result.stdout + result.stderr)[-4000:]}")
@@ -73,11 +79,26 @@ def edit(chapter: Path, code: bool) -> None:
     chapter.write_text(text)
 
 
+def files_differing(site: Path, other: Path) -> list[str]:
+    names = {p.relative_to(site) for p in site.rglob("*") if p.is_file()}
+    names |= {p.relative_to(other) for p in other.rglob("*") if p.is_file()}
+    return sorted(str(n) for n in names if not (site / n).is_file() or not (other / n).is_file()
+                  or (site / n).read_bytes() != (other / n).read_bytes())
+
+
 def run(stem: str) -> list[tuple[str, float, float | None]]:
     with tempfile.TemporaryDirectory(prefix="rotations-bench-") as tmp:
+        serial = copy_project(Path(tmp) / "serial")
+        one_job = timed_build(serial, jobs=1)
         project = copy_project(Path(tmp) / "book")
         chapter = project / "chapters" / f"{stem}.md"
-        rows = [("clean build (empty caches)", timed_build(project), TARGETS["clean"])]
+        clean = timed_build(project)
+        differing = files_differing(serial / "_build" / "html", project / "_build" / "html")
+        if differing:
+            raise SystemExit(f"the parallel build wrote other files than the serial one: {differing[:10]}")
+        rows = [("clean build, one Sphinx job (the reference)", one_job, None),
+                (f"clean build (empty caches), {build_book.jobs()} jobs: "
+                 f"{clean / one_job:.2f} of the reference, the same files", clean, TARGETS["clean"])]
         rows.append(("no-op rebuild (nothing changed)", timed_build(project), None))
         edit(chapter, code=False)
         rows.append((f"rebuild after a prose edit of {stem}", timed_build(project), TARGETS["rebuild"]))

@@ -155,7 +155,29 @@ def accepted(result: dict) -> bool:
     return "rotlib-correct" in result["classes"].split()
 
 
+HOSTILE = ["<img src=x onerror=\"window.__pwned=1\">", "", "1,5", "0x10", "1abc", "1e400", "\u22121", "[[1, 2], [3]]",
+           "__import__('os')"]
+HOSTILE_SEEN: dict[str, dict] = {}  # hostile text -> hostile_feedback(), for this worker's tests
+
+
+def hostile_feedback(page, exercise_id: str, text: str, record) -> dict:
+    """What the box of ``exercise_id`` answers to ``text`` typed and checked (an empty box checked as it is): the
+    verdict, the number of elements inside the feedback (it must be text), whether the page ran a script that
+    the text carried; and what the browser reported so far."""
+    if text or page.locator(f"#exercise-{exercise_id} .rotlib-answer").input_value():
+        result = submit(page, exercise_id, text)
+    else:  # an empty box: the form still answers
+        box = page.locator(f"#exercise-{exercise_id}")
+        box.locator(".rotlib-check").click()
+        page.wait_for_function("(el) => el.textContent.length > 0", arg=box.locator(".rotlib-feedback").element_handle())
+        result = {"text": box.locator(".rotlib-feedback").text_content(), "classes": ""}
+    return {**result, "elements": page.evaluate("() => document.querySelectorAll('.rotlib-feedback *').length"),
+            "pwned": page.evaluate("() => window.__pwned"), "problems": record.problems()}
+
+
 def test_every_exercise_box_accepts_right_and_rejects_wrong(browser_context, site_url):
+    """(Its load of the first exercise's page also types every HOSTILE text into that box, first, for the hostile
+    input test below.)"""
     bank = exercise_bank()
     pairs = exercise_pages()
     assert pairs, "no exercises in the bank"
@@ -165,6 +187,9 @@ def test_every_exercise_box_accepts_right_and_rejects_wrong(browser_context, sit
         page = open_page(context, chapter_url(site_url, stem))
         ids_on_page = page.evaluate("() => [...document.querySelectorAll('.rotlib-exercise')].map(e => e.id)")
         assert ids_on_page == [f"exercise-{i}" for i in bank.for_chapter(stem)], f"{stem}: exercises on the page"
+        if stem == pairs[0][0]:
+            for hostile in HOSTILE:
+                HOSTILE_SEEN[hostile] = hostile_feedback(page, pairs[0][1], hostile, record)
         for exercise_id in bank.for_chapter(stem):
             reference = bank.solution(exercise_id, 0)
             right = submit(page, exercise_id, web_text(reference))
@@ -217,26 +242,23 @@ def test_new_variant_switches_statement_and_answer(browser_context, site_url):
     assert record.problems() == [], "\n".join(record.problems())
 
 
-@pytest.mark.parametrize("hostile", ["<img src=x onerror=\"window.__pwned=1\">", "", "1,5", "0x10", "1abc",
-                                     "1e400", "\u22121", "[[1, 2], [3]]", "__import__('os')"])
+@pytest.mark.parametrize("hostile", HOSTILE)
 def test_hostile_input_gets_feedback_as_text(browser_context, site_url, hostile):
+    """Typed on the load of the test above; if that did not reach it in this worker, on a load of its own."""
     pairs = exercise_pages()
     if not pairs:
         pytest.skip("no exercises in the bank")
     stem, exercise_id = pairs[0]
-    context, record = browser_context()
-    page = open_page(context, chapter_url(site_url, stem))
-    result = submit(page, exercise_id, hostile) if hostile else None
-    if result is None:  # empty input: the form still answers
-        box = page.locator(f"#exercise-{exercise_id}")
-        box.locator(".rotlib-check").click()
-        page.wait_for_function("(el) => el.textContent.length > 0", arg=box.locator(".rotlib-feedback").element_handle())
-        result = {"text": box.locator(".rotlib-feedback").text_content(), "classes": ""}
+    if hostile not in HOSTILE_SEEN:
+        context, record = browser_context()
+        HOSTILE_SEEN[hostile] = hostile_feedback(open_page(context, chapter_url(site_url, stem)), exercise_id, hostile,
+                                                 record)
+    result = HOSTILE_SEEN[hostile]
     assert result["text"].strip(), f"no feedback for {hostile!r}"
     assert not accepted(result)
-    assert page.evaluate("() => document.querySelectorAll('.rotlib-feedback *').length") == 0
-    assert page.evaluate("() => window.__pwned") is None
-    assert record.problems() == [], "\n".join(record.problems())
+    assert result["elements"] == 0
+    assert result["pwned"] is None
+    assert result["problems"] == [], "\n".join(result["problems"])
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -43,8 +43,9 @@ def test_a_poisoned_font_cache_in_home_does_not_reach_the_chapters(tmp_path):
 
 def test_the_book_build_hands_the_kernels_that_config(monkeypatch):
     seen = {}
+    monkeypatch.setattr(build_book, "make_execution_cache", lambda path_output: None)
     monkeypatch.setattr(build_book.subprocess, "run",
-                        lambda command, **kw: seen.setdefault(command[0], kw.get("env")) or None)
+                        lambda command, **kw: seen.setdefault(" ".join(command[:2]), kw.get("env")) or None)
     build_book.jupyter_book("html")
-    jupyter = next(env for command, env in seen.items() if command.endswith("jupyter-book"))
+    jupyter = next(env for command, env in seen.items() if command.endswith("tools/jupyter_book_jobs.py"))
     assert jupyter["MPLCONFIGDIR"] == str(ROOT / "_build" / ".matplotlib")

@@ -5,8 +5,10 @@ keyboard (arrow keys) and by pointer (a click on the track), every number box ty
 and preset and button used, the figure dragged and turned with the arrow keys; after each step the
 numbers the explorable shows are read back from the page and compared with rotlib's for the inputs shown
 in its number boxes. The SVG must really change (pixels) between two states; no console error, no request
-leaving the site. Also: with JavaScript off the static figure is there and the explorable is not. (At 375 px in
-dark mode, touch dragging and the drawing's contrast: test_explorables_phone.py.)
+leaving the site. On the same load: no two text labels of a figure overlap, at its default state and at each
+preset, and none sticks out of its figure (at 1280 px; at 375 px on a load of their own); and axe-core finds no
+WCAG violation in the mounted explorable. Also: with JavaScript off the static figure is there and the explorable
+is not. (At 375 px in dark mode, touch dragging, the drawing's contrast and axe-core: test_explorables_phone.py.)
 """
 from __future__ import annotations
 
@@ -19,34 +21,14 @@ import pytest
 
 import rotlib
 from conftest import ROOT, after_layout, wait_until
+from explorable_visits import (AXE_SCREENS, LABEL_STATES, MOUNTED_AXE, PAGES, axe_mounted, box_selector,
+                               check_axe_in_mounted_explorables, LABEL_WIDTHS, label_probes, label_states, open_explorable,
+                               overlaps, page_url, theme_script)
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
-PAGES = {"frame": "rotation_matrices", "euler": "euler_angles", "gimbal": "gimbal_lock", "complex": "complex_numbers",
-         "product": "quaternions", "rodrigues": "axis_angle", "halfangle": "quaternion_rotation", "slerp": "interpolation",
-         "poses": "poses", "gyro": "angular_velocity", "averaging": "averaging"}
 NUMBER = re.compile(r"[-−]?\d+(?:\.\d+)?(?:e[-−+]?\d+)?")  # 3.45e−5: gyro's small numbers
 rad = np.radians
-
-
-def page_url(site_url: str, name: str) -> str:
-    return f"{site_url}/chapters/{PAGES[name]}.html"
-
-
-def box_selector(name: str) -> str:
-    return f'.rotlib-explorable[data-explorable="{name}"]'
-
-
-def open_explorable(context, site_url: str, name: str, requests: list | None = None):
-    page = context.new_page()
-    if requests is not None:
-        page.on("request", lambda r: requests.append(r.url))
-    page.goto(page_url(site_url, name), wait_until="load")
-    box = page.locator(box_selector(name))
-    assert box.count() == 1, f"{name}: {box.count()} explorables on {PAGES[name]}"
-    box.scroll_into_view_if_needed()
-    page.wait_for_selector(f"{box_selector(name)}[data-ready]")
-    return page, box
 
 
 def read_inputs(box) -> dict:
@@ -250,8 +232,12 @@ def drag(page, locator, dx: float, dy: float, steps: int = 8):
 
 
 @pytest.mark.parametrize("name", sorted(PAGES))
-def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_context, site_url, name):
-    context, record = browser_context(viewport={"width": 1280, "height": 900}, reduced_motion="reduce")
+def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_context, site_url, axe_source, name):
+    """(Its load, the desk-light screen with reduced motion, also serves the label tests and the desktop's axe-core
+    test below: explorable_visits.py.)"""
+    options, theme = AXE_SCREENS["desk-light"]
+    context, record = browser_context(**options, reduced_motion="reduce")
+    context.add_init_script(theme_script(theme))
     requests: list[str] = []
     page = context.new_page()
     page.on("request", lambda r: requests.append(r.url))
@@ -267,6 +253,7 @@ def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_contex
     assert_agrees(name, box, "loading")
     live = box.locator(".rx-live")
     assert live.get_attribute("aria-live") == "polite" and live.text_content().strip(), f"{name}: no aria-live sentence"
+    LABEL_STATES[name, 1280] = label_probes(page, box, record)  # (it leaves the explorable at its last preset)
 
     ranges = box.locator("input.rx-range")
     assert ranges.count() >= 1
@@ -335,6 +322,37 @@ def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_contex
     after = screenshot(box)
     assert changed_fraction(before, after) > 0.01, f"{name}: the drawing did not change"
     assert record.problems() == [], f"{name}: " + "\n".join(record.problems())
+    MOUNTED_AXE["desk-light", name] = axe_mounted(page, box, axe_source, record)
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_no_two_labels_overlap_at_the_default_state_and_the_presets(browser_context, site_url, name):
+    seen = label_states(browser_context, site_url, name, 1280)
+    found = {what: overlaps(boxes) for what, boxes, _ in seen["states"]}
+    assert all(len(boxes) >= 3 for _, boxes, _ in seen["states"]), f"{name}: labels not found: {seen['states']}"
+    assert not any(found.values()), f"{name}: overlapping labels: { {k: v for k, v in found.items() if v} }"
+    assert seen["problems"] == []
+
+
+@pytest.mark.parametrize("width", LABEL_WIDTHS)
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_every_label_stays_inside_its_figure_and_the_number_boxes_line_up(browser_context, site_url, name, width):
+    """No text of a figure is cut off at its edge (at 375 px the plots' axis labels, larger there, once stuck
+    out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset. And the
+    number boxes of the sliders stand in one column whatever their unit (poses' ° boxes sat 8 px right of its
+    m boxes at 1280 px, their sliders longer: each row sized its last column by its own unit)."""
+    seen = label_states(browser_context, site_url, name, width)
+    lefts = seen["lefts"]
+    assert lefts and max(lefts) - min(lefts) <= 1, f"{name} at {width} px: number boxes not in one column: {lefts}"
+    found = {what: outside for what, _, outside in seen["states"]}
+    assert not any(found.values()), f"{name} at {width} px: labels cut off at the figure's edge (px outside): " \
+        f"{ {k: v for k, v in found.items() if v} }"
+    assert seen["problems"] == []
+
+
+def test_axe_finds_no_wcag_violation_in_the_mounted_explorables_on_a_desktop(browser_context, site_url, axe_source):
+    """At 1280 px in light mode, on the loads of the keyboard-and-pointer test (their last step)."""
+    check_axe_in_mounted_explorables(browser_context, site_url, axe_source, "desk-light")
 
 
 def test_gimbal_lock_sentence_and_the_jump(browser_context, site_url):

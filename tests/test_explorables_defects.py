@@ -1,4 +1,5 @@
-"""The explorables' drawings and number boxes, checked where they once went wrong (issue 22).
+"""The explorables' drawings and number boxes, checked where they once went wrong (issue 22). (The labels'
+overlap and fit, also of issue 22, are checked in test_explorables.py, on its loads.)
 
 - complex: the arc that marks theta runs from arg z to arg z + theta, at the radius it is drawn at; the
   e^(i theta) label crosses no arrow.
@@ -8,13 +9,9 @@
 - gimbal: the dots of the rates over the Jacobian's column headers are centred over their letters; the
   change of the angles after the 2 degree turn is wrapped into (-180, 180] (at beta = -90 the gamma change
   is -90, not +270).
-- every explorable: no two text labels of a figure overlap, at its default state and at each preset; none sticks
-  out of its figure, at 375 px and at 1280 px.
 - number boxes: bad input keeps the last good value and the box says why; a value out of range is clamped
   and the box names the range; the message reaches the aria-live sentence; the figure, the slider and the
   box agree after every keystroke, before Enter.
-- axe-core finds no WCAG violation in any mounted explorable, at 1280 px in light mode (here) and at 375 px in
-  dark mode (test_explorables_phone.py), each on the load of another test on that screen.
 """
 from __future__ import annotations
 
@@ -25,144 +22,10 @@ import numpy as np
 import pytest
 
 import rotlib
-from page_survey import AXE_RUN, AXE_TAGS
-from test_explorables import (PAGES, assert_agrees, open_explorable, rad, read_inputs,
-                              read_outputs, set_number, zyx)
+from test_explorables import assert_agrees, open_explorable, rad, read_inputs, read_outputs, set_number, zyx
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 WAIT_MS = 60000
-
-TEXT_BOXES_JS = """b => [...b.querySelectorAll('svg text')].map(t => {
-    const r = t.getBoundingClientRect();
-    return {text: t.textContent, svg: [...b.querySelectorAll('svg')].indexOf(t.ownerSVGElement),
-            x0: r.left, y0: r.top, x1: r.right, y1: r.bottom};
-}).filter(r => r.x1 - r.x0 > 0 && getComputedStyle(b).display !== 'none')"""
-
-
-def overlaps(boxes: list[dict], slack: float = 1.0) -> list[tuple[str, str]]:
-    """Pairs of labels of the same figure whose boxes overlap by more than ``slack`` px both ways."""
-    out = []
-    for i, a in enumerate(boxes):
-        for b in boxes[i + 1:]:
-            if a["svg"] != b["svg"]:
-                continue
-            wide = min(a["x1"], b["x1"]) - max(a["x0"], b["x0"])
-            high = min(a["y1"], b["y1"]) - max(a["y0"], b["y0"])
-            if wide > slack and high > slack:
-                out.append((a["text"], b["text"]))
-    return out
-
-
-LABELS_OUTSIDE_JS = """b => [...b.querySelectorAll('svg text')].map(t => {
-    const r = t.getBoundingClientRect(), s = t.ownerSVGElement.getBoundingClientRect();
-    return {text: t.textContent, by: Math.max(s.left - r.left, r.right - s.right, s.top - r.top, r.bottom - s.bottom)};
-}).filter(t => t.by > 0.5)"""
-
-NUMBER_BOX_LEFTS_JS = ("b => [...b.querySelectorAll('.rx-slider .rx-number')].filter(n => n.getClientRects().length)"
-                       ".map(n => n.getBoundingClientRect().left)")
-
-# The two screens on which axe-core checks every mounted explorable: the browser context's options and the theme
-# the reader chose. The visits of other tests on the same screen (label_states at 1280 px here, the phone test in
-# test_explorables_phone.py) run it on their load, as their last step, and leave the result in MOUNTED_AXE.
-AXE_SCREENS = {
-    "phone-dark": ({"viewport": {"width": 375, "height": 800}, "device_scale_factor": 2, "is_mobile": True,
-                    "has_touch": True, "color_scheme": "dark"}, "dark"),
-    "desk-light": ({"viewport": {"width": 1280, "height": 900}, "color_scheme": "light"}, "light"),
-}
-MOUNTED_AXE: dict[tuple[str, str], dict] = {}  # (screen, name) -> what axe_mounted() found, for this worker's tests
-
-
-def theme_script(theme: str) -> str:
-    return f"try {{ localStorage.setItem('theme', '{theme}'); localStorage.setItem('mode', '{theme}'); }} catch (e) {{}}"
-
-
-def axe_mounted(page, box, axe_source: str, record) -> dict:
-    """axe-core over the mounted explorable ``box`` (its number boxes, messages, tables, figures), with a message
-    showing in its first number box; and what the browser reported over the whole load."""
-    number = box.locator("input.rx-number").first
-    number.fill("abc")
-    number.press("Enter")
-    page.add_script_tag(content=axe_source)
-    violations = page.evaluate(AXE_RUN.replace("axe.run(document", "axe.run(document.querySelector('.rotlib-explorable')"),
-                               AXE_TAGS)
-    return {"violations": violations, "problems": record.problems()}
-
-
-def check_axe_in_mounted_explorables(browser_context, site_url: str, axe_source: str, screen: str) -> None:
-    """The page-wide axe test runs before the explorables load (they wait until scrolled near): here each one is
-    mounted first, then axe checks it. An explorable whose visit on ``screen`` did not reach its end in this worker
-    (it failed earlier, or was not selected) is loaded here for it, on a context of that screen."""
-    options, theme = AXE_SCREENS[screen]
-    failures, problems = {}, {}
-    for name in sorted(PAGES):
-        if (screen, name) not in MOUNTED_AXE:
-            context, record = browser_context(**options)
-            context.add_init_script(theme_script(theme))
-            page, box = open_explorable(context, site_url, name)
-            MOUNTED_AXE[screen, name] = axe_mounted(page, box, axe_source, record)
-            page.close()
-        seen = MOUNTED_AXE[screen, name]
-        if seen["violations"]:
-            failures[name] = seen["violations"]
-        if seen["problems"]:
-            problems[name] = seen["problems"]
-    assert failures == {}, failures
-    assert problems == {}, problems
-
-
-LABEL_STATES: dict[tuple[str, int], dict] = {}  # (name, width) -> label_states(), for this worker's tests
-
-
-def label_states(browser_context, site_url: str, name: str, width: int, axe_source: str | None = None) -> dict:
-    """One load of explorable ``name`` at ``width`` px (reduced motion) for both label tests below, which ask the
-    same states of the same page: the number boxes' left edges; at the default state and after each preset, the
-    box of every label (TEXT_BOXES_JS) and the labels sticking out of their figure (LABELS_OUTSIDE_JS); and what
-    the browser reported over the load. At 1280 px (the desk-light screen of AXE_SCREENS, with reduced motion),
-    given ``axe_source``, the same load then ends with axe_mounted() for the desktop axe test."""
-    if (name, width) not in LABEL_STATES:
-        if width == 1280:
-            options, theme = AXE_SCREENS["desk-light"]
-            context, record = browser_context(**options, reduced_motion="reduce")
-            context.add_init_script(theme_script(theme))
-        else:
-            context, record = browser_context(viewport={"width": width, "height": 812}, reduced_motion="reduce")
-        page, box = open_explorable(context, site_url, name)
-        lefts = box.evaluate(NUMBER_BOX_LEFTS_JS)
-        states = [("the default state", box.evaluate(TEXT_BOXES_JS), box.evaluate(LABELS_OUTSIDE_JS))]
-        for preset in box.locator(".rx-preset").all():
-            preset.click()
-            states.append((f"preset {preset.text_content()!r}", box.evaluate(TEXT_BOXES_JS),
-                           box.evaluate(LABELS_OUTSIDE_JS)))
-        LABEL_STATES[name, width] = {"lefts": lefts, "states": states, "problems": record.problems()}
-        if width == 1280 and axe_source is not None:
-            MOUNTED_AXE["desk-light", name] = axe_mounted(page, box, axe_source, record)
-    return LABEL_STATES[name, width]
-
-
-@pytest.mark.parametrize("name", sorted(PAGES))
-def test_no_two_labels_overlap_at_the_default_state_and_the_presets(browser_context, site_url, axe_source, name):
-    seen = label_states(browser_context, site_url, name, 1280, axe_source)
-    found = {what: overlaps(boxes) for what, boxes, _ in seen["states"]}
-    assert all(len(boxes) >= 3 for _, boxes, _ in seen["states"]), f"{name}: labels not found: {seen['states']}"
-    assert not any(found.values()), f"{name}: overlapping labels: { {k: v for k, v in found.items() if v} }"
-    assert seen["problems"] == []
-
-
-@pytest.mark.parametrize("width", [375, 1280])
-@pytest.mark.parametrize("name", sorted(PAGES))
-def test_every_label_stays_inside_its_figure_and_the_number_boxes_line_up(browser_context, site_url, name, width):
-    """No text of a figure is cut off at its edge (at 375 px the plots' axis labels, larger there, once stuck
-    out on the left: slerp's top speed and gyro's 1e−16), at the default state and at each preset. And the
-    number boxes of the sliders stand in one column whatever their unit (poses' ° boxes sat 8 px right of its
-    m boxes at 1280 px, their sliders longer: each row sized its last column by its own unit)."""
-    seen = label_states(browser_context, site_url, name, width)
-    lefts = seen["lefts"]
-    assert lefts and max(lefts) - min(lefts) <= 1, f"{name} at {width} px: number boxes not in one column: {lefts}"
-    found = {what: outside for what, _, outside in seen["states"]}
-    assert not any(found.values()), f"{name} at {width} px: labels cut off at the figure's edge (px outside): " \
-        f"{ {k: v for k, v in found.items() if v} }"
-    assert seen["problems"] == []
-
 
 ARC_JS = """b => {
     const v = b.explorable.v, path = b.querySelector('svg.rx-view path.rx-c-o');
@@ -171,11 +34,6 @@ ARC_JS = """b => {
     for (let i = 0; i < pts.length; i += 2) { out.push([(pts[i] - v.size / 2) / v.scale, (v.size / 2 - pts[i + 1]) / v.scale]); }
     return out;
 }"""
-
-
-def test_axe_finds_no_wcag_violation_in_the_mounted_explorables_on_a_desktop(browser_context, site_url, axe_source):
-    """At 1280 px in light mode, on the loads of label_states (their last step)."""
-    check_axe_in_mounted_explorables(browser_context, site_url, axe_source, "desk-light")
 
 
 def segment_hits_box(x1, y1, x2, y2, box) -> bool:

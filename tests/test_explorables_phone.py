@@ -17,8 +17,8 @@ import pytest
 
 from conftest import after_layout
 from test_explorables import PAGES, changed_fraction, open_explorable, read_inputs, screenshot
-from test_explorables_defects import (AXE_SCREENS, MOUNTED_AXE, TEXT_BOXES_JS, axe_mounted,
-                                      check_axe_in_mounted_explorables, overlaps, theme_script)
+from explorable_visits import (AXE_SCREENS, MOUNTED_AXE, TEXT_BOXES_JS, axe_mounted, check_axe_in_mounted_explorables,
+                               overlaps, theme_script)
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 PHONE = AXE_SCREENS["phone-dark"][0]["viewport"]  # 375 x 800

@@ -383,22 +383,37 @@ def test_verdict_is_cleared_when_the_answer_changes(browser_context, site_url):
     assert feedback.text_content() == "" and "rotlib-incorrect" not in feedback.get_attribute("class")
 
 
-@pytest.mark.parametrize("typed,note", [("yes", ""), ("TRUE", "'true' was read as yes"), ("1", "1 was read as yes"),
-                                        ("no", ""), ("false", "'false' was read as no"), ("0", "0 was read as no")])
+YES_NO = [("yes", ""), ("TRUE", "'true' was read as yes"), ("1", "1 was read as yes"), ("no", ""),
+          ("false", "'false' was read as no"), ("0", "0 was read as no")]
+YES_NO_VERDICTS: dict[str, dict] = {}  # typed -> the verdict's classes and text, for this worker's tests
+
+
+def yes_no_verdicts(browser_context, site_url: str) -> dict[str, dict]:
+    """Every YES_NO answer typed into the yes/no box in turn, on one load (each differs from the one before, so
+    typing it clears the last verdict), and the verdict it got."""
+    if not YES_NO_VERDICTS:
+        context, _ = browser_context(viewport=DESKTOP)
+        page = exercise_page(context, site_url)
+        box = page.locator("#exercise-gl-locked")
+        feedback = box.locator(".rotlib-feedback")
+        for typed, _ in YES_NO:
+            box.locator(".rotlib-answer").fill(typed)
+            assert feedback.text_content() == "", "the last verdict stayed after the answer changed"
+            box.locator(".rotlib-check").click()
+            page.wait_for_function("(el) => el.textContent.length > 0", arg=feedback.element_handle())
+            YES_NO_VERDICTS[typed] = {"classes": feedback.get_attribute("class"), "text": feedback.text_content()}
+    return YES_NO_VERDICTS
+
+
+@pytest.mark.parametrize("typed,note", YES_NO)
 def test_yes_no_question_takes_words_and_numbers(browser_context, site_url, typed, note):
     from rotlib import exercises as bank
 
-    context, _ = browser_context(viewport=DESKTOP)
-    page = exercise_page(context, site_url)
+    verdict = yes_no_verdicts(browser_context, site_url)[typed]
     reference = bank.solution("gl-locked", 0)
-    box = page.locator("#exercise-gl-locked")
-    box.locator(".rotlib-answer").fill(typed)
-    box.locator(".rotlib-check").click()
-    feedback = box.locator(".rotlib-feedback")
-    page.wait_for_function("(el) => el.textContent.length > 0", arg=feedback.element_handle())
     says_yes = typed.lower() in ("yes", "true", "1")
-    assert ("rotlib-correct" in feedback.get_attribute("class")) == (says_yes == (reference == 1))
-    assert note in feedback.text_content()
+    assert ("rotlib-correct" in verdict["classes"]) == (says_yes == (reference == 1))
+    assert note in verdict["text"]
     assert bank.check("gl-locked", typed, seed=0).correct == (says_yes == (reference == 1))
 
 

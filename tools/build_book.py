@@ -30,11 +30,27 @@ def site_dir(path_output: Path | None, builder: str = "html") -> Path:
     return (path_output or ROOT) / "_build" / builder
 
 
+def jobs() -> int:
+    """Sphinx's parallel jobs: one per core (ROTLIB_BOOK_JOBS overrides; 1 reads the chapters one by one)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, int(os.environ.get("ROTLIB_BOOK_JOBS") or cores))
+
+
+def make_execution_cache(path_output: Path | None) -> None:
+    """The chapters' execution cache (MyST-NB's jupyter-cache, DIR/_build/.jupyter_cache), made before Sphinx
+    starts: with parallel jobs, two reading processes that both find it missing both make its folder, and the
+    second fails (jupyter-cache's mkdir is not told that the folder may exist)."""
+    from jupyter_cache import get_cache
+
+    get_cache((path_output or ROOT) / "_build" / ".jupyter_cache").db
+
+
 def jupyter_book(builder: str = "html", path_output: Path | None = None, env: dict | None = None) -> None:
-    command = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(ROOT), "--builder", builder,
-               "--warningiserror", "--keep-going"]
+    command = [sys.executable, str(ROOT / "tools" / "jupyter_book_jobs.py"), str(jobs()), "build", str(ROOT),
+               "--builder", builder, "--warningiserror", "--keep-going"]
     if path_output is not None:
         command += ["--path-output", str(path_output)]
+    make_execution_cache(path_output)
     env = {**os.environ, **with_rotlib_path(), **matplotlib_config(), **(env or {})}
     subprocess.run(command, check=True, cwd=ROOT, env=env)
 
