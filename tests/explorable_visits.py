@@ -9,7 +9,7 @@ A test whose result is missing (that load failed before it, or did not run: -k) 
 """
 from __future__ import annotations
 
-from page_survey import AXE_RUN, AXE_TAGS
+from page_survey import AXE_RUN, AXE_TAGS, assert_axe_clean
 
 PAGES = {"frame": "rotation_matrices", "euler": "euler_angles", "gimbal": "gimbal_lock", "complex": "complex_numbers",
          "product": "quaternions", "rodrigues": "axis_angle", "halfangle": "quaternion_rotation", "slerp": "interpolation",
@@ -97,7 +97,6 @@ def check_axe_in_mounted_explorables(browser_context, site_url: str, axe_source:
     mounted first, then axe checks it. An explorable whose visit on ``screen`` did not reach its end in this worker
     (it failed earlier, or was not selected) is loaded here for it, on a context of that screen."""
     options, theme = AXE_SCREENS[screen]
-    failures, problems = {}, {}
     for name in sorted(PAGES):
         if (screen, name) not in MOUNTED_AXE:
             context, record = browser_context(**options)
@@ -105,13 +104,7 @@ def check_axe_in_mounted_explorables(browser_context, site_url: str, axe_source:
             page, box = open_explorable(context, site_url, name)
             MOUNTED_AXE[screen, name] = axe_mounted(page, box, axe_source, record)
             page.close()
-        seen = MOUNTED_AXE[screen, name]
-        if seen["violations"]:
-            failures[name] = seen["violations"]
-        if seen["problems"]:
-            problems[name] = seen["problems"]
-    assert failures == {}, failures
-    assert problems == {}, problems
+    assert_axe_clean({name: MOUNTED_AXE[screen, name] for name in sorted(PAGES)}, "violations")
 
 
 LABEL_STATES: dict[tuple[str, int], dict] = {}  # (name, width) -> label_probes(), for this worker's tests

@@ -195,6 +195,15 @@ AXE_RUN = """async (tags) => {
         nodes: v.nodes.slice(0, 4).map(n => n.target.join(' ') + ': ' + n.failureSummary.split('\\n')[1])}));
 }"""
 
+def assert_axe_clean(seen: dict[str, dict], violations: str) -> None:
+    """No axe-core violation (the list under ``violations`` in each page's results) and nothing the browser
+    reported (``problems``), for every page of ``seen``; a failure names the pages and what was found."""
+    failures = {name: result[violations] for name, result in seen.items() if result[violations]}
+    problems = {name: result["problems"] for name, result in seen.items() if result["problems"]}
+    assert failures == {}, failures
+    assert problems == {}, problems
+
+
 # The favicon the page names (every page must name the same one).
 ICON = """() => { const l = document.querySelector('link[rel~="icon"]'); return l && l.href; }"""
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT, chapter_stems, wait_for_math, wait_until
-from page_survey import DESKTOP, PHONE
+from page_survey import DESKTOP, PHONE, assert_axe_clean
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
@@ -38,17 +38,12 @@ def open_page(context, url: str):
 
 @pytest.mark.parametrize("mode", ["light", "dark"])
 def test_axe_finds_no_wcag_violation_on_any_page(page_survey, built_book, mode):
-    failures, problems = {}, {}
-    for name in site_pages(built_book.site):
-        seen = page_survey(name, "desktop" if mode == "light" else "desktop-dark")
-        assert seen["status"] == 200, (name, seen["status"])
-        assert seen["theme"] == mode, name
-        if seen["axe"]:
-            failures[name] = seen["axe"]
-        if seen["problems"]:
-            problems[name] = seen["problems"]
-    assert failures == {}, failures
-    assert problems == {}, problems
+    seen = {name: page_survey(name, "desktop" if mode == "light" else "desktop-dark")
+            for name in site_pages(built_book.site)}
+    for name, result in seen.items():
+        assert result["status"] == 200, (name, result["status"])
+        assert result["theme"] == mode, name
+    assert_axe_clean(seen, "axe")
 
 
 def test_start_page_has_language_title_and_link(built_book):
