@@ -21,6 +21,7 @@ import json
 from pathlib import Path
 
 from docutils import nodes
+from myst_nb.core.utils import coalesce_streams
 
 # In this order: the handlers that two rooms connect to one event (doctree-resolved: downloads, printable) run in
 # it.
@@ -63,7 +64,27 @@ def merge_nothing(domain, docnames, otherdata) -> None:
     ``env.proof_list``, which sphinx_proof merges itself), yet lacks this method, which Sphinx calls."""
 
 
+def joined_streams(outputs: list) -> list:
+    """A cell's outputs with each stream (stdout, stderr) in one piece, then MyST-NB's coalesce_streams. That one
+    strips every later piece of a stream of its trailing newline and adds one back: a line whose text and newline
+    the kernel happened to send in two pieces (``"a"``, then ``"\\nb\\n"``) came out as ``"a\\n\\nb\\n"``, a
+    blank line that comes and goes with the kernel's timing (a busy machine, two chapters executed at once).
+    Joined first, the text is what the cell printed, whatever the pieces."""
+    merged, streams = [], {}
+    for output in outputs:
+        if output["output_type"] == "stream" and output["name"] in streams:
+            streams[output["name"]]["text"] += output["text"]
+            continue
+        if output["output_type"] == "stream":
+            streams[output["name"]] = output
+        merged.append(output)
+    return coalesce_streams(merged)
+
+
 def setup(app):
+    from myst_nb.core import render
+
+    render.coalesce_streams = joined_streams  # (render.py calls it by this name, imported from myst_nb.core.utils)
     for room in ROOMS:
         app.setup_extension(room)  # _ext/ is on the path (sys.path in _config.yml)
     app.connect("builder-inited", declare_parallel_safe)
