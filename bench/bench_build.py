@@ -31,10 +31,6 @@ from conftest import copy_project  # noqa: E402
 TARGETS = {"clean": 90.0, "rebuild": 15.0}
 
 
-def cpu_count() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-
-
 def chromium_version() -> str:
     try:
         return subprocess.run(["/usr/bin/chromium", "--version"], capture_output=True, text=True,
@@ -45,7 +41,7 @@ def chromium_version() -> str:
 
 def machine_line() -> str:
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    return (f"Machine: {platform.machine()}, {cpu_count()} cores, Python {platform.python_version()}, "
+    return (f"Machine: {platform.machine()}, {build_book.cores()} cores, Python {platform.python_version()}, "
             f"load average at the end {load} (other jobs share the cores).")
 
 

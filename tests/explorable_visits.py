@@ -80,6 +80,14 @@ def theme_script(theme: str) -> str:
     return f"try {{ localStorage.setItem('theme', '{theme}'); localStorage.setItem('mode', '{theme}'); }} catch (e) {{}}"
 
 
+def screen_context(browser_context, screen: str, **extra):
+    """(context, record) of AXE_SCREENS[screen], with the reader's theme set before the page's scripts run."""
+    options, theme = AXE_SCREENS[screen]
+    context, record = browser_context(**options, **extra)
+    context.add_init_script(theme_script(theme))
+    return context, record
+
+
 def axe_mounted(page, box, axe_source: str, record) -> dict:
     """axe-core over the mounted explorable ``box`` (its number boxes, messages, tables, figures), with a message
     showing in its first number box; and what the browser reported over the whole load."""
@@ -96,11 +104,9 @@ def check_axe_in_mounted_explorables(browser_context, site_url: str, axe_source:
     """The page-wide axe test runs before the explorables load (they wait until scrolled near): here each one is
     mounted first, then axe checks it. An explorable whose visit on ``screen`` did not reach its end in this worker
     (it failed earlier, or was not selected) is loaded here for it, on a context of that screen."""
-    options, theme = AXE_SCREENS[screen]
     for name in sorted(PAGES):
         if (screen, name) not in MOUNTED_AXE:
-            context, record = browser_context(**options)
-            context.add_init_script(theme_script(theme))
+            context, record = screen_context(browser_context, screen)
             page, box = open_explorable(context, site_url, name)
             MOUNTED_AXE[screen, name] = axe_mounted(page, box, axe_source, record)
             page.close()
@@ -130,9 +136,7 @@ def label_states(browser_context, site_url: str, name: str, width: int) -> dict:
     test did not reach them in this worker, a load of their own."""
     if (name, width) not in LABEL_STATES:
         if width == 1280:
-            options, theme = AXE_SCREENS["desk-light"]
-            context, record = browser_context(**options, reduced_motion="reduce")
-            context.add_init_script(theme_script(theme))
+            context, record = screen_context(browser_context, "desk-light", reduced_motion="reduce")
         else:
             context, record = browser_context(viewport={"width": width, "height": 812}, reduced_motion="reduce")
         page, box = open_explorable(context, site_url, name)

@@ -21,9 +21,9 @@ import pytest
 
 import rotlib
 from conftest import ROOT, after_layout, wait_until
-from explorable_visits import (AXE_SCREENS, LABEL_STATES, MOUNTED_AXE, PAGES, axe_mounted, box_selector,
+from explorable_visits import (LABEL_STATES, MOUNTED_AXE, PAGES, axe_mounted, box_selector,
                                check_axe_in_mounted_explorables, LABEL_WIDTHS, label_probes, label_states, open_explorable,
-                               overlaps, page_url, theme_script)
+                               overlaps, page_url, screen_context)
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
@@ -235,9 +235,7 @@ def drag(page, locator, dx: float, dy: float, steps: int = 8):
 def test_explorable_agrees_with_rotlib_under_keyboard_and_pointer(browser_context, site_url, axe_source, name):
     """(Its load, the desk-light screen with reduced motion, also serves the label tests and the desktop's axe-core
     test below: explorable_visits.py.)"""
-    options, theme = AXE_SCREENS["desk-light"]
-    context, record = browser_context(**options, reduced_motion="reduce")
-    context.add_init_script(theme_script(theme))
+    context, record = screen_context(browser_context, "desk-light", reduced_motion="reduce")
     requests: list[str] = []
     page = context.new_page()
     page.on("request", lambda r: requests.append(r.url))

@@ -18,7 +18,7 @@ import pytest
 from conftest import after_layout
 from test_explorables import PAGES, changed_fraction, open_explorable, read_inputs, screenshot
 from explorable_visits import (AXE_SCREENS, MOUNTED_AXE, TEXT_BOXES_JS, axe_mounted, check_axe_in_mounted_explorables,
-                               overlaps, theme_script)
+                               overlaps, screen_context)
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 PHONE = AXE_SCREENS["phone-dark"][0]["viewport"]  # 375 x 800
@@ -94,9 +94,7 @@ def thumb_size(page, slider) -> tuple[float, float]:
 def test_phone_figures_stay_with_their_controls_and_targets_are_big_enough(browser_context, site_url, axe_source,
                                                                          name):
     """(Its load then ends with the phone's axe test, below: the same screen, AXE_SCREENS["phone-dark"].)"""
-    options, theme = AXE_SCREENS["phone-dark"]
-    context, record = browser_context(**options, reduced_motion="reduce")
-    context.add_init_script(theme_script(theme))
+    context, record = screen_context(browser_context, "phone-dark", reduced_motion="reduce")
     page, box = open_explorable(context, site_url, name)
     handle = box.element_handle()
     controls = box.evaluate(CONTROLS_JS)
@@ -198,9 +196,7 @@ def test_phone_dark_touch(browser_context, site_url, name):
     their contrast against the figure's background. Measured on the load of the phone test above (after its
     taps); an explorable whose phone test did not reach its end in this worker is loaded for it."""
     if name not in DARK_TOUCH:
-        options, theme = AXE_SCREENS["phone-dark"]
-        context, record = browser_context(**options, reduced_motion="reduce")
-        context.add_init_script(theme_script(theme))
+        context, record = screen_context(browser_context, "phone-dark", reduced_motion="reduce")
         page, box = open_explorable(context, site_url, name)
         DARK_TOUCH[name] = dark_touch_seen(context, page, box, record)
     seen = DARK_TOUCH[name]

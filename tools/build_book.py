@@ -30,10 +30,14 @@ def site_dir(path_output: Path | None, builder: str = "html") -> Path:
     return (path_output or ROOT) / "_build" / builder
 
 
+def cores() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 def jobs() -> int:
     """Sphinx's parallel jobs: one per core (ROTLIB_BOOK_JOBS overrides; 1 reads the chapters one by one)."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, int(os.environ.get("ROTLIB_BOOK_JOBS") or cores))
+    return max(1, int(os.environ.get("ROTLIB_BOOK_JOBS") or cores()))
 
 
 def make_execution_cache(path_output: Path | None) -> None:
