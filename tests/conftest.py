@@ -264,24 +264,28 @@ def pytest_configure(config):
     if not hasattr(config, "workerinput"):  # the controlling process: every report, a worker's too, comes here
         config._rotlib_timeline = run_timeline.Timeline()
         config.pluginmanager.register(config._rotlib_timeline, "rotlib-timeline")
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):  # where tests run
+        config.pluginmanager.register(run_timeline.CpuMeter(), "rotlib-cpu-meter")
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if hasattr(config, "workerinput") or not hasattr(config, "_rotlib_started"):
         return
+    ended = time.time()
     counts = {kind: len(terminalreporter.stats.get(kind, [])) for kind in ("passed", "failed", "skipped", "error")}
     record = {
         "args": list(config.invocation_params.args),
         "whole_suite": not config.option.markexpr and not config.option.keyword and not config.option.file_or_dir,
         "counts": counts,
-        "seconds": round(time.time() - config._rotlib_started, 1),
+        "seconds": round(ended - config._rotlib_started, 1),
         "workers": getattr(config.option, "numprocesses", None) or 0,
         "cpus": os.cpu_count(),
         "load_average_at_end": [round(x, 2) for x in os.getloadavg()],
         "exit_status": int(exitstatus),
         "date": time.strftime("%Y-%m-%d"),
         "timeline": config._rotlib_timeline.summary(
-            config._rotlib_started, run_timeline.build_steps(build_dir(), config._rotlib_started)),
+            config._rotlib_started, run_timeline.build_steps(build_dir(), config._rotlib_started), ended,
+            os.cpu_count() or 1),
     }
     terminalreporter.write_sep("-", "where the time went (tests/run_timeline.py)")
     for line in run_timeline.report_lines(record["timeline"]):

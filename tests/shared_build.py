@@ -12,6 +12,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -41,12 +42,18 @@ def claim(output: Path, run: str) -> bool:
     return True
 
 
+# Starts the command given as its arguments and prints its pid: the build is the launcher's child, not the test
+# process's, so its CPU time never lands in a test process's (tests/run_timeline.py counts each worker's).
+DETACHED = ("import subprocess, sys; print(subprocess.Popen(sys.argv[1:], stdin=subprocess.DEVNULL, "
+            "stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).pid)")
+
+
 def start(output: Path, run: str, pdf: bool) -> None:
-    """Start the build in the background (once per run: the caller has won ``claim``)."""
+    """Start the build in the background (once per run: the caller has won ``claim``), detached from the caller."""
     command = [sys.executable, str(Path(__file__)), str(output), run] + (["--pdf"] if pdf else [])
-    process = subprocess.Popen(command, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
-    started_file(output, run).write_text(json.dumps({"pid": process.pid, "pdf": pdf}))
+    launcher = subprocess.run([sys.executable, "-c", DETACHED, *command], cwd=ROOT, stdin=subprocess.DEVNULL,
+                              capture_output=True, text=True, check=True)
+    started_file(output, run).write_text(json.dumps({"pid": int(launcher.stdout), "pdf": pdf}))
 
 
 def alive(pid: int) -> bool:
@@ -82,13 +89,22 @@ def wait_for(output: Path, run: str, step: str) -> dict:
         time.sleep(0.5)
 
 
-def record(output: Path, run: str, step: str, returncode: int, log: str, started: float | None = None) -> None:
-    """The step's outcome; ``started`` (its start, epoch seconds) and now as its span, for the run's timeline."""
+def record(output: Path, run: str, step: str, returncode: int, log: str, started: float | None = None,
+           cpu_s: float | None = None) -> None:
+    """The step's outcome; ``started`` (its start, epoch seconds) and now as its span, and the CPU time its
+    processes took (``cpu_s``), for the run's timeline."""
     target = status_file(output, run, step)
     partial = target.with_suffix(".partial")
     span = {"started": started, "ended": time.time()} if started is not None else {}
-    partial.write_text(json.dumps({"returncode": returncode, "log": log, **span}))
+    cpu = {"cpu_s": round(cpu_s, 2)} if cpu_s is not None else {}
+    partial.write_text(json.dumps({"returncode": returncode, "log": log, **span, **cpu}))
     partial.replace(target)  # atomic: a reader never sees half a record
+
+
+def children_cpu_seconds() -> float:
+    """The CPU time (user + system) of this process's finished children and all their descendants."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def main(argv: list[str]) -> int:
@@ -97,14 +113,14 @@ def main(argv: list[str]) -> int:
     with open(output / ".lock", "w") as lock:  # one build into this directory at a time, across sessions
         fcntl.flock(lock, fcntl.LOCK_EX)
         for step in steps:
-            started = time.time()
+            started, cpu_before = time.time(), children_cpu_seconds()
             try:
                 done = subprocess.run([sys.executable, STEPS[step], "--path-output", str(output)], cwd=ROOT,
                                       capture_output=True, text=True, stdin=subprocess.DEVNULL)
                 returncode, log = done.returncode, done.stdout + done.stderr
             except Exception as error:  # noqa: BLE001 - whatever happened, the waiting tests must hear of it
                 returncode, log = -1, f"{type(error).__name__}: {error}"
-            record(output, run, step, returncode, log, started)
+            record(output, run, step, returncode, log, started, children_cpu_seconds() - cpu_before)
             if returncode != 0:
                 for later in steps[steps.index(step) + 1:]:
                     record(output, run, later, -1, f"not built: the {step} build failed first")
