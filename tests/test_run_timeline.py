@@ -11,6 +11,7 @@ from types import SimpleNamespace
 
 import run_timeline
 import shared_build
+from conftest import PROCESS_CEILING_S
 
 
 def report(nodeid: str, worker: str, when: str, start: float, stop: float, cpu: float | None = None):
@@ -63,7 +64,9 @@ def test_a_process_trees_cpu_time_counts_finished_and_running_descendants_and_no
         burned = float(running.stdout.readline())
         outsider_pid = int(outsider.stdout.readline())
         outsider.wait()
+        deadline = time.monotonic() + PROCESS_CEILING_S  # (a busy machine is slow, not wrong)
         while Path(f"/proc/{outsider_pid}").exists() and run_timeline.process_tree_cpu_seconds(outsider_pid) < 0.4:
+            assert time.monotonic() < deadline, "the detached burner did not burn its 0.4 CPU-s"
             time.sleep(0.05)  # (the detached burner is nobody's child of ours: its time must not count)
         grown = run_timeline.process_tree_cpu_seconds(os.getpid()) - before
     finally:
