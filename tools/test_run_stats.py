@@ -22,8 +22,12 @@ def sentence(record: dict) -> str:
     minutes, seconds = divmod(round(record["seconds"]), 60)
     skipped = f", {counts['skipped']} skipped" if counts.get("skipped") else ""
     workers = f"{record['workers']} pytest-xdist workers" if record["workers"] else "one process"
+    cpu = record.get("timeline", {}).get("cpu")  # (records of runs before tests/run_timeline.py measured it: none)
+    busy = (f"; the tests and the shared build used {100 * (cpu['tests_s'] + cpu['build_s']) / cpu['available_s']:.0f} % "
+            f"of the cores' time" if cpu and cpu.get("available_s") else "")
     return (f"{counts['passed']} tests passed{skipped} in {minutes} min {seconds:02d} s on {record['cpus']} cores "
-            f"({workers}; last measured {record['date']}, load average {record['load_average_at_end'][0]:g} at the end)")
+            f"({workers}; last measured {record['date']}, load average {record['load_average_at_end'][0]:g} at the "
+            f"end{busy})")
 
 
 def main(argv: list[str]) -> int:
