@@ -258,6 +258,7 @@ RUN_RECORD = ROOT / "_build" / "test-run.json"
 
 def pytest_sessionstart(session):
     session.config._rotlib_started = time.time()
+    session.config._rotlib_machine_busy = run_timeline.machine_busy_seconds()
 
 
 def pytest_configure(config):
@@ -285,7 +286,7 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         "date": time.strftime("%Y-%m-%d"),
         "timeline": config._rotlib_timeline.summary(
             config._rotlib_started, run_timeline.build_steps(build_dir(), config._rotlib_started), ended,
-            os.cpu_count() or 1),
+            os.cpu_count() or 1, run_timeline.machine_busy_seconds() - config._rotlib_machine_busy),
     }
     terminalreporter.write_sep("-", "where the time went (tests/run_timeline.py)")
     for line in run_timeline.report_lines(record["timeline"]):

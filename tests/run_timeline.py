@@ -6,12 +6,14 @@ worker that ran it. At the end of the run, ``summary`` gives, for each test file
 and last stop (seconds from the run's start) and the time its tests took; for each worker, the time it spent
 in tests and when it ran out of work; and the spans of the shared book build and PDF (tests/shared_build.py).
 
-CPU: each worker (``CpuMeter``) reads the CPU time of its whole process tree (itself, its browser, the kernels,
-graders and Dask clusters it started, finished ones included) when it ends a file, and puts what the file took
-on the file's last report; the shared build records its own. ``summary`` adds them up against what the cores
-could give in the run's time. `make test` keeps this in _build/test-run.json and prints the longest files and
-the workers' ends, so every run's log shows its critical path (the worker that ends last, and what it ran) and
-its CPU budget.
+CPU: the controller reads how busy the machine's cores were over the run (/proc/stat: every process on the
+machine); each worker (``CpuMeter``) reads the CPU time of its whole process tree (itself, its browser, the
+kernels, graders and Dask clusters it started, finished ones included) when it ends a file, and puts what the
+file took on the file's last report; the shared build records its own. A process that ends outside its
+starter's tree is not counted there (a sandbox's processes, killed together and reaped by whoever inherits
+them), so the files' numbers are lower bounds, and the machine's is the budget. `make test` keeps this in
+_build/test-run.json and prints the longest files and the workers' ends, so every run's log shows its critical
+path (the worker that ends last, and what it ran) and its CPU budget.
 """
 from __future__ import annotations
 
@@ -46,6 +48,16 @@ def process_tree_cpu_seconds(root: int, proc: Path = Path("/proc")) -> float:
         total += times.get(pid, 0)
         stack.extend(children.get(pid, ()))
     return total / CLOCK_TICKS
+
+
+def machine_busy_seconds(stat: Path = Path("/proc/stat")) -> float:
+    """CPU seconds that all the machine's cores have spent busy since boot: user, nice, system, irq and softirq
+    (not idle, iowait, or steal: time a virtual machine's host gave to others); 0.0 where there is no /proc/stat."""
+    try:
+        fields = [int(value) for value in stat.read_text().splitlines()[0].split()[1:]]
+    except (OSError, IndexError, ValueError):
+        return 0.0
+    return (sum(fields[:7]) - fields[3] - fields[4]) / CLOCK_TICKS  # (guest time is inside user time already)
 
 
 class CpuMeter:
@@ -91,8 +103,10 @@ class Timeline:
         entry["tests"] += report.when == "call"
         entry["cpu_s"] += sum(value for name, value in getattr(report, "user_properties", ()) if name == FILE_CPU)
 
-    def summary(self, started: float, build_steps: dict[str, dict], ended: float, cores: int) -> dict:
-        """The run in seconds from ``started`` to ``ended``; its CPU time against ``cores`` busy all along."""
+    def summary(self, started: float, build_steps: dict[str, dict], ended: float, cores: int,
+                machine_busy_s: float = 0.0) -> dict:
+        """The run in seconds from ``started`` to ``ended``; its CPU time (``machine_busy_s``: the machine's cores
+        busy, the files' and the build's own) against ``cores`` busy all along."""
         at = lambda moment: round(moment - started, 1)  # noqa: E731
         files = sorted(({"file": name, "worker": entry["worker"], "from_s": at(entry["start"]),
                          "to_s": at(entry["stop"]), "seconds": round(entry["seconds"], 1), "tests": entry["tests"],
@@ -110,7 +124,7 @@ class Timeline:
                  for step, record in build_steps.items() if record.get("started") is not None}
         cpu = {"tests_s": round(sum(file["cpu_s"] for file in files), 1),
                "build_s": round(sum(step.get("cpu_s", 0.0) for step in build.values()), 1),
-               "available_s": round(cores * (ended - started), 1)}
+               "machine_s": round(machine_busy_s, 1), "available_s": round(cores * (ended - started), 1)}
         return {"files": files, "workers": workers, "build": build, "cpu": cpu}
 
 
@@ -133,9 +147,9 @@ def report_lines(summary: dict, longest: int = 12) -> list[str]:
     lines += [f"shared {step} build: {span['from_s']:.0f} s to {span['to_s']:.0f} s"
               + (f", {span['cpu_s']:.0f} CPU-s" if "cpu_s" in span else "") for step, span in summary["build"].items()]
     cpu = summary["cpu"]
-    used = cpu["tests_s"] + cpu["build_s"]
-    lines.append(f"CPU: {used:.0f} s ({cpu['tests_s']:.0f} s the tests, {cpu['build_s']:.0f} s the shared build) of "
-                 f"{cpu['available_s']:.0f} s the cores could give ({100 * used / max(cpu['available_s'], 1e-9):.0f} %)")
+    lines.append(f"CPU: the cores were busy {cpu['machine_s']:.0f} s of the {cpu['available_s']:.0f} s they could give "
+                 f"({100 * cpu['machine_s'] / max(cpu['available_s'], 1e-9):.0f} %, every process on the machine); "
+                 f"the tests' process trees counted {cpu['tests_s']:.0f} s, the shared build {cpu['build_s']:.0f} s")
     lines += [f"{file['seconds']:7.1f} s {file['cpu_s']:7.1f} CPU-s  {file['worker']}  "
               f"{file['from_s']:6.0f}..{file['to_s']:<6.0f} {file['file']} ({file['tests']} tests)"
               for file in sorted(summary["files"], key=lambda file: -file["seconds"])[:longest]]

@@ -30,7 +30,7 @@ def test_each_file_is_one_span_on_its_worker_and_workers_end_with_their_last_fil
     os.utime(tmp_path / ".book-old.json", (50, 50))  # an earlier run's record
     (tmp_path / ".book-now.json").write_text(json.dumps({"returncode": 0, "log": "", "started": 98, "ended": 190,
                                                           "cpu_s": 150.0}))
-    summary = timeline.summary(90, run_timeline.build_steps(tmp_path, since=60), ended=190, cores=2)
+    summary = timeline.summary(90, run_timeline.build_steps(tmp_path, since=60), ended=190, cores=2, machine_busy_s=187.3)
     assert [(f["file"], f["worker"], f["from_s"], f["to_s"], f["seconds"], f["tests"], f["cpu_s"])
             for f in summary["files"]] == [("tests/a.py", "gw0", 10, 80, 70, 2, 95.5), ("tests/b.py", "gw1", 11, 14, 3, 1, 4),
                                            ("tests/c.py", "gw1", 15, 35, 20, 1, 30.2)]
@@ -38,11 +38,12 @@ def test_each_file_is_one_span_on_its_worker_and_workers_end_with_their_last_fil
                                   "gw1": {"seconds": 23, "files": 2, "ended_s": 35, "cpu_s": 34.2}}
     assert summary["build"] == {"book": {"from_s": 8, "to_s": 100, "cpu_s": 150}}
     # 95.5 + 4 + 30.2 of the tests and 150 of the build, of 2 cores for the 100 s from 90 to 190
-    assert summary["cpu"] == {"tests_s": 129.7, "build_s": 150, "available_s": 200}
+    assert summary["cpu"] == {"tests_s": 129.7, "build_s": 150, "machine_s": 187.3, "available_s": 200}
     lines = run_timeline.report_lines(summary, longest=1)
     assert lines[0] == "gw0: 70 s in 1 files, out of work at 80 s, gw1: 23 s in 2 files, out of work at 35 s"
     assert lines[1] == "shared book build: 8 s to 100 s, 150 CPU-s"
-    assert lines[2] == "CPU: 280 s (130 s the tests, 150 s the shared build) of 200 s the cores could give (140 %)"
+    assert lines[2] == ("CPU: the cores were busy 187 s of the 200 s they could give (94 %, every process on the "
+                        "machine); the tests' process trees counted 130 s, the shared build 150 s")
     assert "95.5 CPU-s" in lines[3] and "tests/a.py (2 tests)" in lines[3] and len(lines) == 4
 
 
@@ -75,6 +76,18 @@ def test_a_process_trees_cpu_time_counts_finished_and_running_descendants_and_no
     assert finished >= 0.4 and burned >= 0.4
     # both burners, a little of their Python start-ups and of this test's own; not the third burner
     assert finished + burned - 0.05 <= grown <= finished + burned + 0.4 + 0.3, (finished, burned, grown)
+
+
+def test_the_machines_busy_time_leaves_out_idle_iowait_and_steal(tmp_path):
+    stat = tmp_path / "stat"
+    # user nice system idle iowait irq softirq steal guest guest_nice (in clock ticks)
+    stat.write_text(f"cpu  {' '.join(str(n * run_timeline.CLOCK_TICKS) for n in (50, 2, 10, 300, 7, 1, 3, 4, 20, 0))}\n"
+                    "cpu0 1 2 3 4 5 6 7 8 9 10\n")
+    assert run_timeline.machine_busy_seconds(stat) == 50 + 2 + 10 + 1 + 3  # guest time is inside user time
+    assert run_timeline.machine_busy_seconds(tmp_path / "missing") == 0.0
+    before = run_timeline.machine_busy_seconds()
+    burned = float(subprocess.run([sys.executable, "-c", BURN, "0.4"], capture_output=True, text=True).stdout)
+    assert run_timeline.machine_busy_seconds() - before >= burned - 0.02  # (clock ticks: 10 ms each)
 
 
 def test_the_cpu_meter_puts_each_files_cpu_time_on_its_last_report():
