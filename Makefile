@@ -25,11 +25,12 @@ book: venv browser-deps node-deps
 	$(PY) tools/build_book.py
 	$(PY) tools/build_pdf.py
 
-# Debian's Chromium (browser tests, PDF printing; never a browser download of playwright's own)
+# Debian's Chromium (PDF printing, the tests of the browser's own settings) and its headless shell (the same
+# release's engine: the browser tests' session browser); never a browser download of playwright's own.
 # poppler-utils (pdftotext/pdfinfo/pdfimages for the PDF tests) and bubblewrap (the grader's sandbox).
-BROWSER_DEBS := chromium poppler-utils bubblewrap
+BROWSER_DEBS := chromium chromium-headless-shell poppler-utils bubblewrap
 browser-deps:
-	@command -v chromium >/dev/null 2>&1 && command -v pdftotext >/dev/null 2>&1 && command -v bwrap >/dev/null 2>&1 || { \
+	@command -v chromium >/dev/null 2>&1 && command -v chromium-headless-shell >/dev/null 2>&1 && command -v pdftotext >/dev/null 2>&1 && command -v bwrap >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(BROWSER_DEBS) >/dev/null; \
 	  else echo "the browser and PDF steps need Debian's packages: sudo apt-get install $(BROWSER_DEBS)"; fi; }
 

@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # this checkout's rotlib, also under a bare `pytest` (installed or not)
     sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
-from site_browser import (CHROMIUM, WAIT_MS, after_layout, launch, serve, wait_for_math,  # noqa: E402,F401
-                          wait_until)
+from site_browser import (CHROMIUM, HEADLESS_SHELL, WAIT_MS, after_layout, launch, serve,  # noqa: E402,F401
+                          wait_for_math, wait_until)
 
 import page_survey as page_survey_module  # noqa: E402  (tests/, on the path as the conftest's folder)
 import run_timeline  # noqa: E402
@@ -131,11 +131,13 @@ def site_url(built_book: BuiltBook):
 
 
 def require_chromium() -> None:
-    """Skip without Chromium on a developer machine; in CI (CI=true) a missing browser is a failure."""
-    if CHROMIUM.is_file() and os.access(CHROMIUM, os.X_OK):
+    """Skip without Debian's two Chromium builds on a developer machine; in CI (CI=true) a missing one is a
+    failure."""
+    missing = [str(path) for path in (CHROMIUM, HEADLESS_SHELL) if not (path.is_file() and os.access(path, os.X_OK))]
+    if not missing:
         return
-    message = (f"Debian's chromium is missing ({CHROMIUM}): run `make browser-deps` "
-               "(apt-get install chromium) to run the browser tests")
+    message = (f"Debian's Chromium is missing ({', '.join(missing)}): run `make browser-deps` "
+               "(apt-get install chromium chromium-headless-shell) to run the browser tests")
     if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
         pytest.fail(message, pytrace=False)
     pytest.skip(message)
@@ -143,12 +145,13 @@ def require_chromium() -> None:
 
 @pytest.fixture(scope="session")
 def chromium():
-    """Debian's Chromium driven by python playwright (never a browser downloaded by playwright)."""
+    """The run's browser: Debian's chromium-headless-shell (the browser's engine without its own layer,
+    tools/site_browser.py) driven by python playwright (never a browser downloaded by playwright)."""
     require_chromium()
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as playwright:
-        browser = launch(playwright)
+        browser = launch(playwright, HEADLESS_SHELL)
         yield browser
         browser.close()
 

@@ -62,28 +62,36 @@ def machine_busy_seconds(stat: Path = Path("/proc/stat")) -> float:
 
 class CpuMeter:
     """A pytest plugin of each worker (or of a run without workers): the CPU seconds of its process tree from the
-    end of its previous file to the end of this one, on the file's last report (the teardown of its last test)."""
+    end of its previous file to the end of this one, on the file's last report (the teardown of its last test).
+
+    The end of a file is read as its last test's teardown begins, before the fixtures' finalizers: the run's
+    last test also ends the session's browser, whose processes (and what they had reaped) then leave the tree,
+    and a reading after that would take them off the file."""
 
     def __init__(self, measure=lambda: process_tree_cpu_seconds(os.getpid())):
         self.measure = measure
         self.mark: float | None = None
-        self.next_item = None
+        self.reading: float | None = None
 
-    @pytest.hookimpl(hookwrapper=True)
+    @staticmethod
+    def ends_a_file(item, nextitem) -> bool:
+        return nextitem is None or nextitem.path != item.path
+
     def pytest_runtest_protocol(self, item, nextitem):
         if self.mark is None:
             self.mark = self.measure()
-        self.next_item = nextitem
-        yield
+
+    @pytest.hookimpl(tryfirst=True)
+    def pytest_runtest_teardown(self, item, nextitem):
+        if self.mark is not None and self.ends_a_file(item, nextitem):
+            self.reading = self.measure()
 
     @pytest.hookimpl(hookwrapper=True)
     def pytest_runtest_makereport(self, item, call):
         outcome = yield
-        if call.when == "teardown" and self.mark is not None and (
-                self.next_item is None or self.next_item.path != item.path):
-            now = self.measure()
-            outcome.get_result().user_properties.append((FILE_CPU, round(now - self.mark, 2)))
-            self.mark = now
+        if call.when == "teardown" and self.reading is not None:
+            outcome.get_result().user_properties.append((FILE_CPU, round(self.reading - self.mark, 2)))
+            self.mark, self.reading = self.reading, None
 
 
 class Timeline:

@@ -91,14 +91,21 @@ def test_the_machines_busy_time_leaves_out_idle_iowait_and_steal(tmp_path):
 
 
 def test_the_cpu_meter_puts_each_files_cpu_time_on_its_last_report():
-    readings = iter([10.0, 12.5, 20.0, 21.0])
-    meter = run_timeline.CpuMeter(measure=lambda: next(readings))
+    """Truth: a tree whose CPU time is set by hand; the run's last test's finalizers end the session's browser (its
+    time leaves the tree), which must not be taken off the file."""
+    tree = {"cpu": 10.0}
+    meter = run_timeline.CpuMeter(measure=lambda: tree["cpu"])
     items = [SimpleNamespace(path=Path(name)) for name in ("a.py", "a.py", "b.py")]
+    spent = {"setup": 0.5, "call": 2.0, "teardown": 0.0}
     reports = []
     for item, nextitem in zip(items, items[1:] + [None]):
-        protocol = meter.pytest_runtest_protocol(item, nextitem)
-        next(protocol)
+        meter.pytest_runtest_protocol(item, nextitem)
         for when in ("setup", "call", "teardown"):
+            tree["cpu"] += spent[when]
+            if when == "teardown":
+                meter.pytest_runtest_teardown(item, nextitem)
+                if nextitem is None:
+                    tree["cpu"] -= 4.0  # the session's finalizers: the browser ends, its processes leave the tree
             made = SimpleNamespace(when=when, user_properties=[])
             wrapper = meter.pytest_runtest_makereport(item, SimpleNamespace(when=when))
             next(wrapper)
@@ -108,8 +115,9 @@ def test_the_cpu_meter_puts_each_files_cpu_time_on_its_last_report():
                 pass
             reports.append((item.path.name, when, made.user_properties))
     marked = [(name, when, props) for name, when, props in reports if props]
-    assert marked == [("a.py", "teardown", [(run_timeline.FILE_CPU, 2.5)]),
-                      ("b.py", "teardown", [(run_timeline.FILE_CPU, 7.5)])]
+    assert marked == [("a.py", "teardown", [(run_timeline.FILE_CPU, 5.0)]),
+                      ("b.py", "teardown", [(run_timeline.FILE_CPU, 2.5)])]
+    assert run_timeline.CpuMeter.pytest_runtest_teardown.pytest_impl["tryfirst"]  # before pytest's finalizers
 
 
 def test_the_shared_build_is_nobodys_child_and_records_its_steps_cpu_time(tmp_path, monkeypatch):

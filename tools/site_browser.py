@@ -1,6 +1,16 @@
 """What the PDF build, the browser tests and the page benchmark share: Debian's Chromium as python
 playwright launches it here (never a browser playwright downloads), and a built site served on 127.0.0.1
-by a stdlib http.server thread."""
+by a stdlib http.server thread.
+
+Two builds of the same Chromium release, both Debian's (one source package, one version):
+
+- ``CHROMIUM``, the browser (``chromium``): what a reader runs. It prints the PDF, the page benchmark measures
+  it, and the tests of what only the whole browser does (its own content settings) start it.
+- ``HEADLESS_SHELL`` (``chromium-headless-shell``): the same engine (Blink's layout, fonts, V8, printing)
+  without the browser's own layer (profiles, settings, extensions, window UI); the build playwright itself runs
+  for headless tests. The tests' session browser: a context costs about a third of the CPU here, and the suite
+  opens hundreds. tests/test_page_survey.py checks that both measure a chapter alike.
+"""
 from __future__ import annotations
 
 import contextlib
@@ -10,6 +20,7 @@ import threading
 from pathlib import Path
 
 CHROMIUM = Path("/usr/bin/chromium")
+HEADLESS_SHELL = Path("/usr/bin/chromium-headless-shell")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking"]
 # Waits are for a condition; this is only their ceiling, generous because a busy machine is slow, not wrong.
 WAIT_MS = 180_000
@@ -32,8 +43,10 @@ def serve(directory: Path) -> tuple[http.server.ThreadingHTTPServer, str]:
     return server, f"http://127.0.0.1:{server.server_address[1]}"
 
 
-def launch(playwright):
-    return playwright.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS, headless=True)
+def launch(playwright, executable: Path = CHROMIUM):
+    """Chromium started headless by ``playwright`` (a sync playwright) from ``executable``: Debian's browser
+    unless told otherwise."""
+    return playwright.chromium.launch(executable_path=str(executable), args=CHROMIUM_ARGS, headless=True)
 
 
 @contextlib.contextmanager
