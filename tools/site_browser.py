@@ -8,8 +8,9 @@ Two builds of the same Chromium release, both Debian's (one source package, one 
   it, and the tests of what only the whole browser does (its own content settings) start it.
 - ``HEADLESS_SHELL`` (``chromium-headless-shell``): the same engine (Blink's layout, fonts, V8, printing)
   without the browser's own layer (profiles, settings, extensions, window UI); the build playwright itself runs
-  for headless tests. The tests' session browser: a context costs about a third of the CPU here, and the suite
-  opens hundreds. tests/test_page_survey.py checks that both measure a chapter alike.
+  for headless tests. The tests' session browser: an empty context costs about a third of the browser's CPU
+  there, a chapter loaded about half, and the suite opens hundreds. tests/test_page_survey.py checks that both
+  measure a chapter alike.
 """
 from __future__ import annotations
 
