@@ -48,6 +48,18 @@ LAYOUT_SHIFTS = """() => new Promise(done => {
     setTimeout(() => done({parsed: Math.round(parsed), shifts}), 100);
 })"""
 
+def moved_text(layout: dict) -> dict:
+    """What LAYOUT_SHIFTS found, judged (tests/test_browser.py says why so): {} when no text of the article moved
+    after the page was parsed and the shifts add up to at most 0.025 of the screen (the shifts of a table still
+    being parsed left out); otherwise when the page was parsed and its shifts."""
+    shifts = [s for s in layout["shifts"] if not s["input"]]
+    text_moved = [s for s in shifts if s["inArticle"] and s["at"] >= layout["parsed"]]
+    table_parsing = [s for s in shifts if s["at"] < layout["parsed"] and s["inTableOnly"]]
+    if text_moved or sum(s["value"] for s in shifts if s not in table_parsing) > 0.025:
+        return {"parsed at": layout["parsed"], "shifts": shifts}
+    return {}
+
+
 CLIPPING = """() => {
     const width = document.documentElement.clientWidth;
     const problems = [];

@@ -12,7 +12,7 @@ import json
 import pytest
 
 from conftest import chapter_stems, wait_for_math
-from page_survey import PHONE
+from page_survey import PHONE, moved_text
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
@@ -393,12 +393,9 @@ def test_the_text_does_not_move_while_the_page_loads(page_survey, screen):
     moved, problems = {}, {}
     for stem in STEMS:
         seen = page_survey(f"chapters/{stem}.html", screen)  # measured once late scripts have run
-        layout = seen["layout_shifts"]
-        shifts = [s for s in layout["shifts"] if not s["input"]]
-        text_moved = [s for s in shifts if s["inArticle"] and s["at"] >= layout["parsed"]]
-        table_parsing = [s for s in shifts if s["at"] < layout["parsed"] and s["inTableOnly"]]
-        if text_moved or sum(s["value"] for s in shifts if s not in table_parsing) > 0.025:
-            moved[stem] = {"parsed at": layout["parsed"], "shifts": shifts}
+        found = moved_text(seen["layout_shifts"])
+        if found:
+            moved[stem] = found
         if seen["problems"]:
             problems[stem] = seen["problems"]
     assert moved == {}, moved

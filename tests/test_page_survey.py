@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import page_survey
-from page_survey import SCREENS, measure
+from page_survey import SCREENS, measure, moved_text
 
 
 def test_a_page_measured_by_one_worker_reads_under_another_workers_origin(tmp_path, monkeypatch):
@@ -31,11 +31,11 @@ CHAPTER_WITH_EVERYTHING = "chapters/averaging.html"  # wide and long formulas, e
 
 
 def without_times(results: dict) -> dict:
-    """A survey's results without what depends on when things happened (the layout shifts' times)."""
+    """A survey's results without what depends on when things happened: the layout shifts, of which only the
+    verdict is kept (page_survey.moved_text; a shift's size and time follow the machine's load)."""
     kept = dict(results)
     if "layout_shifts" in kept:
-        kept["layout_shifts"] = [{k: v for k, v in shift.items() if k != "at"}
-                                 for shift in kept["layout_shifts"]["shifts"]]
+        kept["layout_shifts"] = moved_text(kept["layout_shifts"])
     return kept
 
 
