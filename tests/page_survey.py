@@ -48,6 +48,7 @@ LAYOUT_SHIFTS = """() => new Promise(done => {
     setTimeout(() => done({parsed: Math.round(parsed), shifts}), 100);
 })"""
 
+
 def moved_text(layout: dict) -> dict:
     """What LAYOUT_SHIFTS found, judged (tests/test_browser.py says why so): {} when no text of the article moved
     after the page was parsed and the shifts add up to at most 0.025 of the screen (the shifts of a table still
