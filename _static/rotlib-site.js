@@ -42,30 +42,38 @@
     });
   }
 
-  /* The theme's buttons re-render or open dialogs; give the focus back to the pressed button when the
-   * page would otherwise drop it on <body>. */
+  /* The theme's buttons re-render or open dialogs, and sphinx-book-theme's own click handler blurs them, which
+   * drops the focus on <body>; give it back to the pressed button before the press's task ends (a screen
+   * reader, or a script asking, never finds it on <body>), and once more after the task, for a theme script
+   * that drops it later. */
   var FOCUS_KEEPERS = ".theme-switch-button, .search-button, .search-button-field, .sidebar-toggle";
+
+  function giveFocusBack(button) {
+    var active = document.activeElement;
+    if (!active || active === document.body || active === document.documentElement) { button.focus(); }
+  }
 
   function keepFocus() {
     var last = null;
+    var pressed = null;  // the button of the click being dispatched, until the click reaches the document again
     document.addEventListener("click", function (event) {
       var button = event.target.closest ? event.target.closest(FOCUS_KEEPERS) : null;
       // (a click passed on to a hidden button, see forwardSidebarToggles: the reader pressed another one)
-      if (!button || !button.getClientRects().length) { return; }
+      if (button && !button.getClientRects().length) { return; }
+      pressed = button;
+      if (!button) { return; }
       last = button;
-      setTimeout(function () {
-        var active = document.activeElement;
-        if (!active || active === document.body || active === document.documentElement) { button.focus(); }
-      }, 0);
+      setTimeout(function () { giveFocusBack(button); }, 0);
     }, true);
+    document.addEventListener("click", function () {  // after the theme's handlers, in the same task
+      if (pressed) { giveFocusBack(pressed); }
+      pressed = null;
+    });
     // A dialog (search, the sidebar on a phone) closed: back to the button that opened it.
     document.addEventListener("close", function () {
       if (!last) { return; }
       var target = last;
-      setTimeout(function () {
-        var active = document.activeElement;
-        if (!active || active === document.body) { target.focus(); }
-      }, 0);
+      setTimeout(function () { giveFocusBack(target); }, 0);
     }, true);
   }
 

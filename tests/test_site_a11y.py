@@ -132,6 +132,12 @@ def test_theme_buttons_keep_the_focus(browser_context, site_url, selector):
         wait_until(page, f"(before) => ({BUTTON_EFFECT})() !== before", f"{selector} to do what it does", arg=before)
     focused = page.evaluate("(el) => document.activeElement === el", button.element_handle())
     assert focused, f"{selector}: focus went to {page.evaluate('() => document.activeElement.tagName')}"
+    if selector != "button.search-button-field":
+        # The theme's own handler blurs the button; the focus must be back before the press's task ends,
+        # not only later (a busy machine ran the question above first, and found <body>).
+        same_task = page.evaluate("(el) => { el.click(); return document.activeElement.tagName + ' ' + "
+                                  "(document.activeElement === el) }", button.element_handle())
+        assert same_task.endswith(" true"), f"{selector}: right after the press the focus is on {same_task}"
     assert record.problems() == [], record.problems()
 
 
