@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # this checkout's rotlib, also under a bare `pytest` (installed or not)
     sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
-from site_browser import (CHROMIUM, HEADLESS_SHELL, WAIT_MS, after_layout, launch, serve,  # noqa: E402,F401
-                          wait_for_math, wait_until)
+from site_browser import (CHROMIUM, HEADLESS_SHELL, WAIT_MS, after_layout, launch, open_page,  # noqa: E402,F401
+                          serve, wait_for_math, wait_until)
 
 import page_survey as page_survey_module  # noqa: E402  (tests/, on the path as the conftest's folder)
 import run_timeline  # noqa: E402

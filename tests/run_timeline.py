@@ -133,6 +133,7 @@ class Timeline:
         cpu = {"tests_s": round(sum(file["cpu_s"] for file in files), 1),
                "build_s": round(sum(step.get("cpu_s", 0.0) for step in build.values()), 1),
                "machine_s": round(machine_busy_s, 1), "available_s": round(cores * (ended - started), 1)}
+        cpu["busy_percent"] = round(100 * cpu["machine_s"] / cpu["available_s"], 1) if cpu["available_s"] else None
         return {"files": files, "workers": workers, "build": build, "cpu": cpu}
 
 
@@ -156,7 +157,7 @@ def report_lines(summary: dict, longest: int = 12) -> list[str]:
               + (f", {span['cpu_s']:.0f} CPU-s" if "cpu_s" in span else "") for step, span in summary["build"].items()]
     cpu = summary["cpu"]
     lines.append(f"CPU: the cores were busy {cpu['machine_s']:.0f} s of the {cpu['available_s']:.0f} s they could give "
-                 f"({100 * cpu['machine_s'] / max(cpu['available_s'], 1e-9):.0f} %, every process on the machine); "
+                 f"({cpu['busy_percent'] or 0:.0f} %, every process on the machine); "
                  f"the tests' process trees counted {cpu['tests_s']:.0f} s, the shared build {cpu['build_s']:.0f} s")
     lines += [f"{file['seconds']:7.1f} s {file['cpu_s']:7.1f} CPU-s  {file['worker']}  "
               f"{file['from_s']:6.0f}..{file['to_s']:<6.0f} {file['file']} ({file['tests']} tests)"

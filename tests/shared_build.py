@@ -48,9 +48,10 @@ DETACHED = ("import subprocess, sys; print(subprocess.Popen(sys.argv[1:], stdin=
             "stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).pid)")
 
 
-def start(output: Path, run: str, pdf: bool) -> None:
-    """Start the build in the background (once per run: the caller has won ``claim``), detached from the caller."""
-    command = [sys.executable, str(Path(__file__)), str(output), run] + (["--pdf"] if pdf else [])
+def start(output: Path, run: str, pdf: bool, script: Path = Path(__file__)) -> None:
+    """Start the build (``script``: this file) in the background, once per run (the caller has won ``claim``),
+    detached from the caller: it returns at once, and the build is not the caller's child."""
+    command = [sys.executable, str(script), str(output), run] + (["--pdf"] if pdf else [])
     launcher = subprocess.run([sys.executable, "-c", DETACHED, *command], cwd=ROOT, stdin=subprocess.DEVNULL,
                               capture_output=True, text=True, check=True)
     started_file(output, run).write_text(json.dumps({"pid": int(launcher.stdout), "pdf": pdf}))

@@ -11,7 +11,7 @@ import json
 
 import pytest
 
-from conftest import chapter_stems, wait_for_math
+from conftest import chapter_stems, open_page, wait_for_math
 from page_survey import PHONE, moved_text
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
@@ -21,14 +21,6 @@ STEMS = chapter_stems()
 
 def chapter_url(site_url: str, stem: str) -> str:
     return f"{site_url}/chapters/{stem}.html"
-
-
-def open_page(context, url: str):
-    page = context.new_page()
-    response = page.goto(url, wait_until="load")
-    assert response is not None and response.ok, f"{url}: HTTP {response.status if response else 'no response'}"
-    wait_for_math(page)
-    return page
 
 
 @pytest.mark.parametrize("stem", STEMS)

@@ -12,13 +12,14 @@ _spec.loader.exec_module(test_run_stats)
 
 RECORD = {"whole_suite": True, "exit_status": 0, "counts": {"passed": 2715, "failed": 0, "skipped": 1, "error": 0},
           "seconds": 1020.7, "workers": 2, "cpus": 2, "date": "2026-12-25", "load_average_at_end": [4.27, 6.7, 10.9],
-          "timeline": {"cpu": {"tests_s": 700.0, "build_s": 137.2, "machine_s": 1900.3, "available_s": 2041.4}}}
+          "timeline": {"cpu": {"tests_s": 700.0, "build_s": 137.2, "machine_s": 1900.3, "available_s": 2041.4,
+                                   "busy_percent": 93.1}}}
 
 
 def test_the_sentence_gives_counts_time_cores_load_and_cpu_use():
     assert test_run_stats.sentence(RECORD) == (
         "2715 tests passed, 1 skipped in 17 min 01 s on 2 cores (2 pytest-xdist workers; last measured 2026-12-25, "
-        "load average 4.27 at the end; the cores were busy 93 % of the time)")  # 1900.3 / 2041.4
+        "load average 4.27 at the end; the cores were busy 93 % of the time)")  # 1900.3 / 2041.4 = 93.09 %
     older = {key: value for key, value in RECORD.items() if key != "timeline"}
     assert test_run_stats.sentence(older).endswith("load average 4.27 at the end)")
 

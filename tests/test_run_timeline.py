@@ -38,7 +38,8 @@ def test_each_file_is_one_span_on_its_worker_and_workers_end_with_their_last_fil
                                   "gw1": {"seconds": 23, "files": 2, "ended_s": 35, "cpu_s": 34.2}}
     assert summary["build"] == {"book": {"from_s": 8, "to_s": 100, "cpu_s": 150}}
     # 95.5 + 4 + 30.2 of the tests and 150 of the build, of 2 cores for the 100 s from 90 to 190
-    assert summary["cpu"] == {"tests_s": 129.7, "build_s": 150, "machine_s": 187.3, "available_s": 200}
+    assert summary["cpu"] == {"tests_s": 129.7, "build_s": 150, "machine_s": 187.3, "available_s": 200,
+                              "busy_percent": 93.7}  # 187.3 / 200
     lines = run_timeline.report_lines(summary, longest=1)
     assert lines[0] == "gw0: 70 s in 1 files, out of work at 80 s, gw1: 23 s in 2 files, out of work at 35 s"
     assert lines[1] == "shared book build: 8 s to 100 s, 150 CPU-s"
@@ -139,5 +140,28 @@ def test_the_shared_build_is_nobodys_child_and_records_its_steps_cpu_time(tmp_pa
     try:
         parent = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
         assert parent != os.getpid()
+    finally:
+        os.kill(pid, 9)
+
+
+def test_start_returns_at_once_and_leaves_the_build_running_as_nobodys_child(tmp_path):
+    """Truth: the started script's own parent pid (os.getppid, written by the script) and its being alive."""
+    script = tmp_path / "slow_build.py"
+    script.write_text("import os, sys, time\n"
+                      "open(os.path.join(sys.argv[1], 'parent'), 'w').write(str(os.getppid()))\n"
+                      "time.sleep(60)\n")
+    began = time.monotonic()
+    shared_build.start(tmp_path, "run-3", pdf=False, script=script)
+    returned_after = time.monotonic() - began
+    pid = json.loads(shared_build.started_file(tmp_path, "run-3").read_text())["pid"]
+    try:
+        assert returned_after < 30, f"start waited {returned_after:.0f} s: the build ran in the caller's time"
+        deadline = time.monotonic() + PROCESS_CEILING_S
+        parent_file = tmp_path / "parent"
+        while not (parent_file.is_file() and parent_file.read_text()):
+            assert time.monotonic() < deadline, "the started script never ran"
+            time.sleep(0.05)
+        assert shared_build.alive(pid), "the build is not running after start returned"
+        assert int(parent_file.read_text()) != os.getpid(), "the build is the test process's child"
     finally:
         os.kill(pid, 9)

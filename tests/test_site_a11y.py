@@ -15,25 +15,19 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, chapter_stems, wait_for_math, wait_until
+from conftest import ROOT, chapter_stems, open_page, wait_for_math, wait_until
 from page_survey import DESKTOP, PHONE, assert_axe_clean
 
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
 STEMS = chapter_stems()
+
+
 def site_pages(site: Path) -> list[str]:
     """Every reader-facing HTML page of the site (relative URLs), chapters first."""
     pages = [f"chapters/{stem}.html" for stem in STEMS]
     pages += sorted(p.name for p in site.glob("*.html") if p.name != "index.html")
     return pages
-
-
-def open_page(context, url: str):
-    page = context.new_page()
-    response = page.goto(url, wait_until="load")
-    assert response is not None and response.ok, url
-    wait_for_math(page)
-    return page
 
 
 @pytest.mark.parametrize("mode", ["light", "dark"])

@@ -95,3 +95,12 @@ def wait_for_math(page, timeout_ms: int = WAIT_MS) -> bool:
                timeout_ms=timeout_ms)
     page.evaluate("() => window.rotlibMath.done")
     return True
+
+
+def open_page(context, url: str):
+    """A new page of ``context`` at ``url``, loaded (HTTP OK) and with its math ready to read."""
+    page = context.new_page()
+    response = page.goto(url, wait_until="load")
+    assert response is not None and response.ok, f"{url}: HTTP {response.status if response else 'no response'}"
+    wait_for_math(page)
+    return page

@@ -23,8 +23,8 @@ def sentence(record: dict) -> str:
     skipped = f", {counts['skipped']} skipped" if counts.get("skipped") else ""
     workers = f"{record['workers']} pytest-xdist workers" if record["workers"] else "one process"
     cpu = record.get("timeline", {}).get("cpu")  # (records of runs before tests/run_timeline.py measured it: none)
-    busy = (f"; the cores were busy {100 * cpu['machine_s'] / cpu['available_s']:.0f} % of the time"
-            if cpu and cpu.get("machine_s") and cpu.get("available_s") else "")
+    busy = (f"; the cores were busy {cpu['busy_percent']:.0f} % of the time"
+            if cpu and cpu.get("machine_s") and cpu.get("busy_percent") else "")
     return (f"{counts['passed']} tests passed{skipped} in {minutes} min {seconds:02d} s on {record['cpus']} cores "
             f"({workers}; last measured {record['date']}, load average {record['load_average_at_end'][0]:g} at the "
             f"end{busy})")
