@@ -133,7 +133,8 @@ class Timeline:
         cpu = {"tests_s": round(sum(file["cpu_s"] for file in files), 1),
                "build_s": round(sum(step.get("cpu_s", 0.0) for step in build.values()), 1),
                "machine_s": round(machine_busy_s, 1), "available_s": round(cores * (ended - started), 1)}
-        cpu["busy_percent"] = round(100 * cpu["machine_s"] / cpu["available_s"], 1) if cpu["available_s"] else None
+        # (unrounded: the report and the README sentence each round it once, as they did the quotient)
+        cpu["busy_percent"] = 100 * cpu["machine_s"] / cpu["available_s"] if cpu["available_s"] else None
         return {"files": files, "workers": workers, "build": build, "cpu": cpu}
 
 

@@ -13,7 +13,7 @@ _spec.loader.exec_module(test_run_stats)
 RECORD = {"whole_suite": True, "exit_status": 0, "counts": {"passed": 2715, "failed": 0, "skipped": 1, "error": 0},
           "seconds": 1020.7, "workers": 2, "cpus": 2, "date": "2026-12-25", "load_average_at_end": [4.27, 6.7, 10.9],
           "timeline": {"cpu": {"tests_s": 700.0, "build_s": 137.2, "machine_s": 1900.3, "available_s": 2041.4,
-                                   "busy_percent": 93.1}}}
+                                   "busy_percent": 100 * 1900.3 / 2041.4}}}
 
 
 def test_the_sentence_gives_counts_time_cores_load_and_cpu_use():

@@ -39,7 +39,7 @@ def test_each_file_is_one_span_on_its_worker_and_workers_end_with_their_last_fil
     assert summary["build"] == {"book": {"from_s": 8, "to_s": 100, "cpu_s": 150}}
     # 95.5 + 4 + 30.2 of the tests and 150 of the build, of 2 cores for the 100 s from 90 to 190
     assert summary["cpu"] == {"tests_s": 129.7, "build_s": 150, "machine_s": 187.3, "available_s": 200,
-                              "busy_percent": 93.7}  # 187.3 / 200
+                              "busy_percent": 93.65}  # 100 * 187.3 / 200
     lines = run_timeline.report_lines(summary, longest=1)
     assert lines[0] == "gw0: 70 s in 1 files, out of work at 80 s, gw1: 23 s in 2 files, out of work at 35 s"
     assert lines[1] == "shared book build: 8 s to 100 s, 150 CPU-s"

@@ -24,7 +24,7 @@ def sentence(record: dict) -> str:
     workers = f"{record['workers']} pytest-xdist workers" if record["workers"] else "one process"
     cpu = record.get("timeline", {}).get("cpu")  # (records of runs before tests/run_timeline.py measured it: none)
     busy = (f"; the cores were busy {cpu['busy_percent']:.0f} % of the time"
-            if cpu and cpu.get("machine_s") and cpu.get("busy_percent") else "")
+            if cpu and cpu.get("busy_percent") else "")
     return (f"{counts['passed']} tests passed{skipped} in {minutes} min {seconds:02d} s on {record['cpus']} cores "
             f"({workers}; last measured {record['date']}, load average {record['load_average_at_end'][0]:g} at the "
             f"end{busy})")
