@@ -82,6 +82,23 @@ def test_a_punctuation_mark_after_an_inline_formula_stands_right_after_it(measur
                          "px (page, where, mark, formula):\n" + "\n".join(map(str, apart[:25])))
 
 
+@pytest.mark.parametrize("width", measure_math.WIDTHS)
+def test_every_formula_is_drawn(measured, width):
+    """A display formula shows exactly one of its drawings (the one broken for the column, tools/render_math.js),
+    an inline formula every piece. Until the stylesheet's base rule stopped outweighing the container queries,
+    a display formula with a phone drawing showed neither at 375 px: drawn as nothing, and never "cut off"."""
+    display = formulas(measured[width], "display")
+    inline = formulas(measured[width], "inline")
+    assert len(display) > 200 and sum(f["drawings"] > 1 for _, f in display) > 100, "too few display formulas"
+    undrawn = [(name, f["where"], f["drawn"], f["drawings"], f["tex"][:60]) for name, f in display if f["drawn"] != 1]
+    assert undrawn == [], (f"{len(undrawn)} display formula(s) at {width} px not drawn once (page, where, drawn, "
+                           "drawings, formula):\n" + "\n".join(map(str, undrawn[:25])))
+    missing = [(name, f["where"], f["drawn"], f["drawings"], f["tex"][:60]) for name, f in inline
+               if f["drawings"] == 0 or f["drawn"] != f["drawings"]]
+    assert missing == [], (f"{len(missing)} inline formula(s) at {width} px with pieces not drawn (page, where, drawn, "
+                           "pieces, formula):\n" + "\n".join(map(str, missing[:25])))
+
+
 def test_few_display_formulas_scroll_on_a_phone_and_none_on_a_desktop(measured):
     chapters = {name: result for name, result in measured[375].items() if name.startswith("chapters/")}
     display = formulas(chapters, "display")

@@ -146,6 +146,12 @@ MEASURE_JS = """() => {
     return {punctuation: next.data[0],
             punctuationApart: !onItsLine || mark.left < last.left || Math.abs(mark.left - last.right) > 4};
   };
+  // How many of the formula's drawings (an SVG each: the pieces of a broken inline formula, or a display
+  // formula's drawings for each column width) are drawn, of how many there are.
+  const drawings = el => {
+    const all = [...el.querySelectorAll(':scope > svg')];
+    return {drawings: all.length, drawn: all.filter(svg => svg.getBoundingClientRect().width > 0).length};
+  };
   const inline = [], display = [];
   for (const el of document.querySelectorAll('mjx-container[jax]')) {
     if (!shown(el) || el.closest('mjx-assistive-mml')) continue;
@@ -153,7 +159,7 @@ MEASURE_JS = """() => {
       const scroll = el.scrollWidth - el.clientWidth;
       display.push({where: where(el), tex: label(el), scrolls: scroll > 1, hidden: Math.max(0, scroll),
                     width: el.clientWidth, tabindex: el.getAttribute('tabindex'), more: el.getAttribute('data-more'),
-                    size: size(el)});
+                    size: size(el), ...drawings(el)});
       continue;
     }
     const block = textBlock(el).getBoundingClientRect();
@@ -168,7 +174,7 @@ MEASURE_JS = """() => {
       if (rect.width > 0) hidden = Math.max(hidden, rect.right - hi, lo - rect.left);
     }
     inline.push({where: where(el), tex: label(el), clipped: hidden > 1, hidden: Math.round(hidden),
-                 tabindex: el.getAttribute('tabindex'), size: size(el), ...punctuationAfter(el)});
+                 tabindex: el.getAttribute('tabindex'), size: size(el), ...punctuationAfter(el), ...drawings(el)});
   }
   // The explorables' formulas, written by explorables/*.js as Unicode text (see the module's docstring).
   const CAPTIONS = '.rx-title, figcaption, caption, legend, label, .rx-value, .rx-live, .rx-note, .rx-msg, ' +

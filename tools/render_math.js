@@ -118,7 +118,9 @@ function readStdin() {
 // breaking: it renders the printed book, CHTML, in the wide layout.)
 const EX = 8;  // MathJax's px per ex for its width arithmetic (widths are asked and answered in ex)
 const FIT_MARGIN = 7;  // ex beside a display formula: its equation number (floated right) and the box's padding
-const FIT_BASE = '\nmjx-container[jax="SVG"] > svg[data-fit]:not([data-fit="0"]) {\n  display: none;\n}\n' +
+// (the base rule's selector inside :where() weighs nothing: a fitRule's (class, attribute) selector must outweigh
+// it, or the drawing it shows stays hidden and, in a narrow column, the formula is drawn as nothing)
+const FIT_BASE = '\nmjx-container[jax="SVG"] > svg:where([data-fit]:not([data-fit="0"])) {\n  display: none;\n}\n' +
                  'div.math {\n  container-type: inline-size;\n}\n';
 function fitRule([level, width]) {
   const box = `mjx-container.rotlib-fit${level}-${width}`;
