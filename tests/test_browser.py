@@ -66,13 +66,14 @@ def test_phone_width_does_not_scroll_sideways(page_survey, stem):
 
 
 def test_wide_equation_scrolls_inside_its_box(browser_context, site_url):
-    """A formula that MathJax cannot break narrow enough for a phone (the world-frame rate, a matrix with its
-    note; most long formulas now break to the column, tests/test_math_fits.py) scrolls in its own box, the page
-    does not, and the box says on which side it continues."""
+    """A formula that MathJax cannot break narrow enough for a phone (gimbal lock's two ZYX matrices side by side;
+    most long formulas now break to the column, tests/test_math_fits.py) scrolls in its own box, the page
+    does not, and the box says on which side it continues. (The world-frame rate, this test's formula before,
+    fits but for 19 px since a theorem box's content takes the box's whole width on a phone.)"""
     context, _ = browser_context(viewport=PHONE, is_mobile=True)
-    page = open_page(context, chapter_url(site_url, "angular_velocity"))
+    page = open_page(context, chapter_url(site_url, "gimbal_lock"))
     result = page.evaluate("""() => {
-        const box = document.querySelector('#equation-eq-world-rate mjx-container[display="true"]');
+        const box = document.querySelector('#equation-eq-gimbal-zyx mjx-container[display="true"]');
         return {page: document.documentElement.scrollWidth, inner: box.scrollWidth, outer: box.clientWidth,
                 overflow: getComputedStyle(box).overflowX, more: box.getAttribute('data-more'),
                 tabindex: box.getAttribute('tabindex')};
