@@ -7,10 +7,12 @@ stops the parser until it has arrived and run. On a phone's connection (40 ms a 
 per host) that is four or five round trips before the page can be drawn.
 
 - :func:`bundle_stylesheets` puts the head's stylesheets, in their order, into one file
-  (``_static/rotlib-styles-<hash>.css``, the hash of the list of files, so every page with the same list
-  shares it), with each ``@import`` inlined and each ``url()`` rewritten for the bundle's place. The link keeps
-  the list (``data-sources``): an incremental build remakes the bundle from the current files even for a
-  page it did not rewrite.
+  (``_static/rotlib-styles-<hash>.css``, every page with the same list sharing it), with each ``@import``
+  inlined and each ``url()`` rewritten for the bundle's place. The hash is of the bundle's text: a reader's
+  browser keeps a stylesheet by its address, and a book rebuilt with a changed stylesheet must not be drawn
+  with the copy kept from before (a name from the list of files alone stayed the same). The link keeps the
+  list (``data-sources``): an incremental build remakes the bundle from the current files and relinks every
+  page, also those it did not rewrite; a bundle no page links any more is removed.
 - :func:`defer_scripts` gives the head's plain external scripts ``defer`` (they run in the same order, after
   parsing, before DOMContentLoaded: every one of them waits for DOMContentLoaded anyway) and inlines the
   one that an inline script needs during parsing (``documentation_options.js``: ``DOCUMENTATION_OPTIONS``).
@@ -87,7 +89,8 @@ def inlined(css_file: Path, site: Path, bundle_dir: Path, seen: frozenset = froz
 
 def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
     """Each page's head stylesheets as one shared bundle (the pages' texts in, the new texts out)."""
-    bundles: dict[str, list[str]] = {}
+    texts: dict[tuple[str, ...], str] = {}  # each list of files: its bundle's text
+    bundles: dict[str, str] = {}  # each bundle's name: its text
     out = {}
     for page, text in pages.items():
         head_end = text.find(HEAD_END)
@@ -105,8 +108,13 @@ def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
                 if href is None:
                     raise AssetError(f"{page.relative_to(site)}: a stylesheet link without href")
                 sources.append(site_path(page, site, html.unescape(href.group(1))).relative_to(site.resolve()).as_posix())
-        name = BUNDLE_PREFIX + hashlib.sha256("\n".join(sources).encode()).hexdigest()[:12] + ".css"
-        bundles[name] = sources
+        key = tuple(sources)
+        if key not in texts:
+            texts[key] = "\n".join(f"/* {source} */\n" + inlined(site.resolve() / source, site.resolve(),
+                                                                 (site / BUNDLE_PREFIX).parent.resolve())
+                                   for source in sources)
+        name = BUNDLE_PREFIX + hashlib.sha256(texts[key].encode()).hexdigest()[:12] + ".css"
+        bundles[name] = texts[key]
         href = posixpath.relpath(name, page.parent.relative_to(site).as_posix() or ".")
         tag = (f'    <link rel="stylesheet" type="text/css" href="{href}" '
                f'data-sources="{html.escape(" ".join(sources))}" />\n')
@@ -114,11 +122,13 @@ def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
         middle = text[first.start():last.end()]
         middle = STYLESHEET_LINK.sub("", middle)
         out[page] = text[:first.start()] + tag + middle + text[last.end():]
-    for name, sources in bundles.items():
-        bundle = site / name
-        parts = [f"/* {source} */\n" + inlined(site.resolve() / source, site.resolve(), bundle.parent.resolve())
-                 for source in sources]
-        bundle.write_text("\n".join(parts), encoding="utf-8")
+    for name, text in bundles.items():
+        (site / name).write_text(text, encoding="utf-8")
+    if bundles:  # (every page of the site is passed, _ext/lighten.py: a bundle none of them links is stale)
+        folder = (site / BUNDLE_PREFIX).parent
+        for old in folder.glob(Path(BUNDLE_PREFIX).name + "*.css"):
+            if old.relative_to(site).as_posix() not in bundles:
+                old.unlink()
     return out
 
 

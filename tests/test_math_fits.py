@@ -3,7 +3,7 @@ display formula of every chapter (every exercise variant shown, every solution a
 Reference page, measured in Debian's Chromium by tools/measure_math.py.
 
 - no inline formula is cut off (any part of it outside its text block, a clipping box or the viewport);
-- at 375 px at most 7 % of the chapters' display formulas scroll sideways, at 1280 px none of any page does;
+- at 375 px at most 5 % of the chapters' display formulas scroll sideways, at 1280 px none of any page does;
   one that still scrolls is a Tab stop with its cue, one that fits is not;
 - no page scrolls sideways;
 - no formula is shrunk below 0.85 of the text's size to fit;
@@ -29,7 +29,7 @@ import measure_math  # noqa: E402
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
 HEIGHT = measure_math.HEIGHT
-MAX_SCROLLING_SHARE = 0.07  # (20 of 330 since an equation number wraps above a formula it would crowd: 6 %)
+MAX_SCROLLING_SHARE = 0.05  # (13 of 330: an equation number wraps above a formula it would crowd, exercises keep 0.5rem padding)
 EXPLORABLE_DIRECTIVE = re.compile(r"^```\{explorable\}\s+(\w+)", re.M)
 
 

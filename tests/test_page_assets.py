@@ -1,6 +1,7 @@
 """A page's stylesheets as one bundle, its head scripts deferred (_ext/page_assets.py): on small hand-made sites."""
 from __future__ import annotations
 
+import hashlib
 import re
 import sys
 from pathlib import Path
@@ -68,11 +69,30 @@ def test_the_head_stylesheets_become_one_shared_bundle_in_their_order(tmp_path):
 def test_an_incremental_build_remakes_the_bundle_of_a_page_it_did_not_rewrite(tmp_path):
     site = make_site(tmp_path)
     first = page_assets.bundle_stylesheets(pages_of(site), site)
+    assert page_assets.bundle_stylesheets(first, site) == first  # nothing changed: the same pages, the same bundle
     (site / "_static" / "book.css").write_text("a { color: purple; }\n")
     again = page_assets.bundle_stylesheets(first, site)  # the pages as the first build left them
-    assert again == first  # the pages do not change ...
-    bundle = linked(site / "index.html", again[site / "index.html"])[0]
-    assert "purple" in bundle.read_text() and "blue" not in bundle.read_text()  # ... their bundle does
+    bundles = {page: linked(page, text) for page, text in again.items()}
+    assert all(len(files) == 1 for files in bundles.values()) and len(set(map(tuple, bundles.values()))) == 1
+    bundle = bundles[site / "index.html"][0]
+    assert "purple" in bundle.read_text() and "blue" not in bundle.read_text()
+
+
+def test_a_changed_stylesheet_reaches_a_reader_who_kept_the_old_bundle(tmp_path):
+    """A browser keeps a stylesheet by its address: when a file of the bundle changes, every page links a bundle
+    of another name (the old name stayed while the list of files did, so a returning reader was drawn with the
+    copy kept from before), and the old bundle is gone from the site; the name is the hash of the bundle's text."""
+    site = make_site(tmp_path)
+    first = page_assets.bundle_stylesheets(pages_of(site), site)
+    old = linked(site / "index.html", first[site / "index.html"])[0]
+    (site / "_static" / "pygments.css").write_text(".hll { color: olive; }\n")
+    again = page_assets.bundle_stylesheets(first, site)
+    new = {linked(page, text)[0] for page, text in again.items()}
+    assert len(new) == 1 and old not in new, (old, new)
+    bundle = new.pop()
+    assert not old.exists() and [p.name for p in bundle.parent.glob("rotlib-styles-*")] == [bundle.name]
+    assert bundle.name == f"rotlib-styles-{hashlib.sha256(bundle.read_bytes()).hexdigest()[:12]}.css"
+    assert "olive" in bundle.read_text()
 
 
 def test_a_stylesheet_missing_from_the_site_is_an_error_naming_it(tmp_path):
