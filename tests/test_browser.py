@@ -89,7 +89,8 @@ EQUATION_NUMBERS = """() => [...document.querySelectorAll('div.math')].filter(m 
     const number = m.querySelector(':scope > span.eqno').getBoundingClientRect();
     const formula = m.querySelector(':scope > mjx-container').getBoundingClientRect();
     const box = m.querySelector(':scope > mjx-container');
-    return {id: m.id, column: m.clientWidth, width: Math.round(formula.width), scrolls: box.scrollWidth > box.clientWidth + 1,
+    return {id: m.id, column: m.clientWidth, width: Math.round(formula.width),
+            scrolls: box.scrollWidth > box.clientWidth + 1,
             above: number.bottom <= formula.top + 1,
             beside: number.top < formula.bottom && number.bottom > formula.top && number.left >= formula.right - 1};
 })"""

@@ -29,7 +29,8 @@ import measure_math  # noqa: E402
 pytestmark = [pytest.mark.book, pytest.mark.browser]
 
 HEIGHT = measure_math.HEIGHT
-MAX_SCROLLING_SHARE = 0.05  # (13 of 330: an equation number wraps above a formula it would crowd, exercises keep 0.5rem padding)
+# (13 of 330 scroll: an equation number wraps above a formula it would crowd, an exercise keeps 0.5rem padding)
+MAX_SCROLLING_SHARE = 0.05
 EXPLORABLE_DIRECTIVE = re.compile(r"^```\{explorable\}\s+(\w+)", re.M)
 
 
