@@ -89,6 +89,7 @@ def inlined(css_file: Path, site: Path, bundle_dir: Path, seen: frozenset = froz
 
 def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
     """Each page's head stylesheets as one shared bundle (the pages' texts in, the new texts out)."""
+    root, bundle_dir = site.resolve(), (site / BUNDLE_PREFIX).parent
     texts: dict[tuple[str, ...], str] = {}  # each list of files: its bundle's text
     bundles: dict[str, str] = {}  # each bundle's name: its text
     out = {}
@@ -110,8 +111,7 @@ def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
                 sources.append(site_path(page, site, html.unescape(href.group(1))).relative_to(site.resolve()).as_posix())
         key = tuple(sources)
         if key not in texts:
-            texts[key] = "\n".join(f"/* {source} */\n" + inlined(site.resolve() / source, site.resolve(),
-                                                                 (site / BUNDLE_PREFIX).parent.resolve())
+            texts[key] = "\n".join(f"/* {source} */\n" + inlined(root / source, root, bundle_dir.resolve())
                                    for source in sources)
         name = BUNDLE_PREFIX + hashlib.sha256(texts[key].encode()).hexdigest()[:12] + ".css"
         bundles[name] = texts[key]
@@ -125,8 +125,7 @@ def bundle_stylesheets(pages: dict[Path, str], site: Path) -> dict[Path, str]:
     for name, text in bundles.items():
         (site / name).write_text(text, encoding="utf-8")
     if bundles:  # (every page of the site is passed, _ext/lighten.py: a bundle none of them links is stale)
-        folder = (site / BUNDLE_PREFIX).parent
-        for old in folder.glob(Path(BUNDLE_PREFIX).name + "*.css"):
+        for old in bundle_dir.glob(Path(BUNDLE_PREFIX).name + "*.css"):
             if old.relative_to(site).as_posix() not in bundles:
                 old.unlink()
     return out

@@ -117,7 +117,7 @@ function readStdin() {
 // and so on down the list. The drawings share the container and its one MathML copy. (MathJax 3 has no line
 // breaking: it renders the printed book, CHTML, in the wide layout.)
 const EX = 8;  // MathJax's px per ex for its width arithmetic (widths are asked and answered in ex)
-const FIT_MARGIN = 7;  // ex beside a display formula: its equation number (floated right) and the box's padding
+const FIT_MARGIN = 7;  // ex beside a display formula: its equation number, where it stands beside it, and the padding
 // (the base rule's selector inside :where() weighs nothing: a fitRule's (class, attribute) selector must outweigh
 // it, or the drawing it shows stays hidden and, in a narrow column, the formula is drawn as nothing)
 const FIT_BASE = '\nmjx-container[jax="SVG"] > svg:where([data-fit]:not([data-fit="0"])) {\n  display: none;\n}\n' +
