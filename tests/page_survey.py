@@ -126,6 +126,19 @@ BRACKET_AT_LINE_END = """() => {
     return found;
 }"""
 
+# Each shown numbered display formula: whether its number stands beside it (on its line, to its right) or above it,
+# the formula's width and the column's, and whether the formula scrolls.
+EQUATION_NUMBERS = """() => [...document.querySelectorAll('div.math')].filter(m => m.querySelector(':scope > span.eqno')
+        && m.getClientRects().length && !m.closest('details:not([open]), .rotlib-hidden')).map(m => {
+    const number = m.querySelector(':scope > span.eqno').getBoundingClientRect();
+    const box = m.querySelector(':scope > mjx-container');
+    const formula = box.getBoundingClientRect();
+    return {id: m.id, column: m.clientWidth, width: Math.round(formula.width),
+            scrolls: box.scrollWidth > box.clientWidth + 1,
+            above: number.bottom <= formula.top + 1,
+            beside: number.top < formula.bottom && number.bottom > formula.top && number.left >= formula.right - 1};
+})"""
+
 ARTICLE_ALT_TEXTS = "() => [...document.querySelectorAll('article img')].map(i => ({src: i.src, alt: i.alt}))"
 
 MATH_COUNT = "() => document.querySelectorAll('mjx-container').length"
@@ -241,13 +254,14 @@ SCREENS = {
     "desktop": {"options": {"viewport": DESKTOP, "color_scheme": "light"}, "init": LIGHT_STORAGE,
                 "probes": {"layout_shifts": LAYOUT_SHIFTS, "clipping": CLIPPING, "alt_texts": ARTICLE_ALT_TEXTS,
                            "math_count": MATH_COUNT, "theme": THEME, "typeset": TYPESET, "icon": ICON,
-                           "images": IMAGES_LOADED, AXE: AXE_RUN, MATH_FIT: MEASURE_JS}},
+                           "equation_numbers": EQUATION_NUMBERS, "images": IMAGES_LOADED, AXE: AXE_RUN, MATH_FIT: MEASURE_JS}},
     "desktop-dark": {"options": {"viewport": DESKTOP, "color_scheme": "dark"}, "init": DARK_STORAGE,
                      "probes": {"theme": THEME, "readability": READABILITY, AXE: AXE_RUN}},
     "phone": {"options": {"viewport": PHONE, "device_scale_factor": 2, "is_mobile": True, "has_touch": True},
               "init": "",
               "probes": {"layout_shifts": LAYOUT_SHIFTS, "wide_equations": WIDE_EQUATIONS, "clipping": CLIPPING,
-                         "brackets": BRACKET_AT_LINE_END, "figures": FIGURE_WIDTHS, MATH_FIT: MEASURE_JS}},
+                         "brackets": BRACKET_AT_LINE_END, "equation_numbers": EQUATION_NUMBERS,
+                         "figures": FIGURE_WIDTHS, MATH_FIT: MEASURE_JS}},
 }
 
 

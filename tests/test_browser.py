@@ -84,32 +84,21 @@ def test_wide_equation_scrolls_inside_its_box(browser_context, site_url):
     assert result["more"] == "right" and result["tabindex"] == "0", result  # a keyboard can scroll it
 
 
-EQUATION_NUMBERS = """() => [...document.querySelectorAll('div.math')].filter(m => m.querySelector(':scope > span.eqno')
-        && m.getClientRects().length && !m.closest('details:not([open]), .rotlib-hidden')).map(m => {
-    const number = m.querySelector(':scope > span.eqno').getBoundingClientRect();
-    const formula = m.querySelector(':scope > mjx-container').getBoundingClientRect();
-    const box = m.querySelector(':scope > mjx-container');
-    return {id: m.id, column: m.clientWidth, width: Math.round(formula.width),
-            scrolls: box.scrollWidth > box.clientWidth + 1,
-            above: number.bottom <= formula.top + 1,
-            beside: number.top < formula.bottom && number.bottom > formula.top && number.left >= formula.right - 1};
-})"""
-
-
-def test_an_equation_number_goes_above_its_formula_only_where_both_do_not_fit(browser_context, site_url):
+def test_an_equation_number_goes_above_its_formula_only_where_both_do_not_fit(page_survey):
     """On a phone the number of a formula wider than what the number leaves of the column stands on a line of
     its own, above it at the right, and the formula takes the whole column (Euler angles' (14), two products of
     matrices: 278 px beside its number, where it scrolled; it fits 343); a narrow numbered formula keeps its
-    number beside it, as every numbered formula does at 1280 px."""
-    context, _ = browser_context(viewport=PHONE, is_mobile=True)
-    numbered = open_page(context, chapter_url(site_url, "euler_angles")).evaluate(EQUATION_NUMBERS)
-    order = next(n for n in numbered if n["id"] == "equation-eq-order-matters")
+    number beside it, as every numbered formula of every chapter does at 1280 px."""
+    phone = {stem: page_survey(f"chapters/{stem}.html", "phone")["equation_numbers"] for stem in STEMS}
+    order = next(n for n in phone["euler_angles"] if n["id"] == "equation-eq-order-matters")
     assert order["above"] and order["width"] >= order["column"] - 1 and not order["scrolls"], order
+    numbered = [n for numbers in phone.values() for n in numbers]
     assert any(n["beside"] for n in numbered), numbered  # (not every number goes above on a phone)
-    assert all(n["above"] or n["beside"] for n in numbered), numbered
-    context, _ = browser_context(viewport={"width": 1280, "height": 800})
-    numbered = open_page(context, chapter_url(site_url, "euler_angles")).evaluate(EQUATION_NUMBERS)
-    assert len(numbered) >= 5 and [n for n in numbered if not n["beside"]] == [], numbered
+    assert [n for n in numbered if not (n["above"] or n["beside"])] == [], numbered
+    desktop = {stem: page_survey(f"chapters/{stem}.html", "desktop")["equation_numbers"] for stem in STEMS}
+    assert sum(map(len, desktop.values())) >= 30, desktop
+    assert {stem: [n["id"] for n in numbers if not n["beside"]] for stem, numbers in desktop.items()
+            if any(not n["beside"] for n in numbers)} == {}, desktop
 
 
 @pytest.mark.parametrize("stem", STEMS)
